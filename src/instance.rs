@@ -1,0 +1,965 @@
+//! The generic FMI 2.0 Co-Simulation instance: state machine, variable access, time keeping,
+//! FMU state. Plain safe Rust; [`crate::fmi2`] is the thin C shim in front of it.
+#![forbid(unsafe_code)]
+
+use crate::model::{Causality, Initial, Model, VarInfo, VarStore, VarType};
+
+/// fmi2Status.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+#[repr(i32)]
+pub enum Status {
+    Ok = 0,
+    Warning = 1,
+    Discard = 2,
+    Error = 3,
+    Fatal = 4,
+    Pending = 5,
+}
+
+/// The FMI 2.0 Co-Simulation states (FMI 2.0 §4.2.4). `StepInProgress` is never entered: every
+/// `fmi2DoStep` completes synchronously.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+pub enum FmiState {
+    Instantiated = 1,
+    InitializationMode = 2,
+    StepComplete = 3,
+    StepInProgress = 4,
+    StepFailed = 5,
+    StepCanceled = 6,
+    Terminated = 7,
+    Error = 8,
+    Fatal = 9,
+}
+
+impl FmiState {
+    pub const ALL: [FmiState; 9] = [
+        FmiState::Instantiated,
+        FmiState::InitializationMode,
+        FmiState::StepComplete,
+        FmiState::StepInProgress,
+        FmiState::StepFailed,
+        FmiState::StepCanceled,
+        FmiState::Terminated,
+        FmiState::Error,
+        FmiState::Fatal,
+    ];
+    fn bit(self) -> u16 {
+        1 << (self as u8)
+    }
+    fn from_u8(v: u8) -> Option<FmiState> {
+        FmiState::ALL.iter().copied().find(|s| *s as u8 == v)
+    }
+}
+
+/// Every function of the FMI 2.0 common + Co-Simulation API.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Call {
+    GetTypesPlatform,
+    GetVersion,
+    SetDebugLogging,
+    Instantiate,
+    FreeInstance,
+    SetupExperiment,
+    EnterInitializationMode,
+    ExitInitializationMode,
+    Terminate,
+    Reset,
+    GetReal,
+    GetInteger,
+    GetBoolean,
+    GetString,
+    SetReal,
+    SetInteger,
+    SetBoolean,
+    SetString,
+    GetFMUstate,
+    SetFMUstate,
+    FreeFMUstate,
+    SerializedFMUstateSize,
+    SerializeFMUstate,
+    DeSerializeFMUstate,
+    GetDirectionalDerivative,
+    SetRealInputDerivatives,
+    GetRealOutputDerivatives,
+    DoStep,
+    CancelStep,
+    GetStatus,
+    GetRealStatus,
+    GetIntegerStatus,
+    GetBooleanStatus,
+    GetStringStatus,
+}
+
+impl Call {
+    pub const ALL: [Call; 34] = [
+        Call::GetTypesPlatform,
+        Call::GetVersion,
+        Call::SetDebugLogging,
+        Call::Instantiate,
+        Call::FreeInstance,
+        Call::SetupExperiment,
+        Call::EnterInitializationMode,
+        Call::ExitInitializationMode,
+        Call::Terminate,
+        Call::Reset,
+        Call::GetReal,
+        Call::GetInteger,
+        Call::GetBoolean,
+        Call::GetString,
+        Call::SetReal,
+        Call::SetInteger,
+        Call::SetBoolean,
+        Call::SetString,
+        Call::GetFMUstate,
+        Call::SetFMUstate,
+        Call::FreeFMUstate,
+        Call::SerializedFMUstateSize,
+        Call::SerializeFMUstate,
+        Call::DeSerializeFMUstate,
+        Call::GetDirectionalDerivative,
+        Call::SetRealInputDerivatives,
+        Call::GetRealOutputDerivatives,
+        Call::DoStep,
+        Call::CancelStep,
+        Call::GetStatus,
+        Call::GetRealStatus,
+        Call::GetIntegerStatus,
+        Call::GetBooleanStatus,
+        Call::GetStringStatus,
+    ];
+
+    /// The C name, e.g. `fmi2DoStep`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Call::GetTypesPlatform => "fmi2GetTypesPlatform",
+            Call::GetVersion => "fmi2GetVersion",
+            Call::SetDebugLogging => "fmi2SetDebugLogging",
+            Call::Instantiate => "fmi2Instantiate",
+            Call::FreeInstance => "fmi2FreeInstance",
+            Call::SetupExperiment => "fmi2SetupExperiment",
+            Call::EnterInitializationMode => "fmi2EnterInitializationMode",
+            Call::ExitInitializationMode => "fmi2ExitInitializationMode",
+            Call::Terminate => "fmi2Terminate",
+            Call::Reset => "fmi2Reset",
+            Call::GetReal => "fmi2GetReal",
+            Call::GetInteger => "fmi2GetInteger",
+            Call::GetBoolean => "fmi2GetBoolean",
+            Call::GetString => "fmi2GetString",
+            Call::SetReal => "fmi2SetReal",
+            Call::SetInteger => "fmi2SetInteger",
+            Call::SetBoolean => "fmi2SetBoolean",
+            Call::SetString => "fmi2SetString",
+            Call::GetFMUstate => "fmi2GetFMUstate",
+            Call::SetFMUstate => "fmi2SetFMUstate",
+            Call::FreeFMUstate => "fmi2FreeFMUstate",
+            Call::SerializedFMUstateSize => "fmi2SerializedFMUstateSize",
+            Call::SerializeFMUstate => "fmi2SerializeFMUstate",
+            Call::DeSerializeFMUstate => "fmi2DeSerializeFMUstate",
+            Call::GetDirectionalDerivative => "fmi2GetDirectionalDerivative",
+            Call::SetRealInputDerivatives => "fmi2SetRealInputDerivatives",
+            Call::GetRealOutputDerivatives => "fmi2GetRealOutputDerivatives",
+            Call::DoStep => "fmi2DoStep",
+            Call::CancelStep => "fmi2CancelStep",
+            Call::GetStatus => "fmi2GetStatus",
+            Call::GetRealStatus => "fmi2GetRealStatus",
+            Call::GetIntegerStatus => "fmi2GetIntegerStatus",
+            Call::GetBooleanStatus => "fmi2GetBooleanStatus",
+            Call::GetStringStatus => "fmi2GetStringStatus",
+        }
+    }
+}
+
+/// The FMI 2.0 Co-Simulation calling-sequence table (FMI 2.0 §4.2.4): in which states each
+/// instance function may be called. Two deliberate choices: `fmi2FreeInstance` is accepted in
+/// every state, Fatal included, so a host can always release the memory; `fmi2GetTypesPlatform`,
+/// `fmi2GetVersion` and `fmi2Instantiate` take no instance and are not in the table.
+pub fn allowed(call: Call, state: FmiState) -> bool {
+    use FmiState::*;
+    let b = |s: &[FmiState]| s.iter().fold(0u16, |m, s| m | s.bit());
+    let mask = match call {
+        Call::GetTypesPlatform | Call::GetVersion | Call::Instantiate => return true,
+        Call::FreeInstance => return true,
+        Call::SetDebugLogging => b(&[Instantiated, InitializationMode, StepComplete, StepInProgress, StepFailed, StepCanceled, Terminated, Error]),
+        Call::SetupExperiment | Call::EnterInitializationMode => b(&[Instantiated]),
+        Call::ExitInitializationMode => b(&[InitializationMode]),
+        Call::Terminate => b(&[StepComplete, StepFailed]),
+        Call::Reset
+        | Call::GetFMUstate
+        | Call::SetFMUstate
+        | Call::FreeFMUstate
+        | Call::SerializedFMUstateSize
+        | Call::SerializeFMUstate
+        | Call::DeSerializeFMUstate => {
+            b(&[Instantiated, InitializationMode, StepComplete, StepFailed, StepCanceled, Terminated, Error])
+        }
+        Call::GetReal | Call::GetInteger | Call::GetBoolean | Call::GetString | Call::GetDirectionalDerivative => {
+            b(&[InitializationMode, StepComplete, StepFailed, StepCanceled, Terminated, Error])
+        }
+        Call::SetReal | Call::SetInteger | Call::SetBoolean | Call::SetString | Call::SetRealInputDerivatives => {
+            b(&[Instantiated, InitializationMode, StepComplete])
+        }
+        Call::GetRealOutputDerivatives => b(&[StepComplete, StepFailed, StepCanceled, Terminated, Error]),
+        Call::DoStep => b(&[StepComplete]),
+        Call::CancelStep => b(&[StepInProgress]),
+        Call::GetStatus | Call::GetRealStatus | Call::GetIntegerStatus | Call::GetBooleanStatus | Call::GetStringStatus => {
+            b(&[StepComplete, StepInProgress, StepFailed, Terminated])
+        }
+    };
+    mask & state.bit() != 0
+}
+
+/// fmi2StatusKind.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StatusKind {
+    DoStepStatus,
+    PendingStatus,
+    LastSuccessfulTime,
+    Terminated,
+}
+
+impl StatusKind {
+    pub fn from_i32(v: i32) -> Option<StatusKind> {
+        match v {
+            0 => Some(StatusKind::DoStepStatus),
+            1 => Some(StatusKind::PendingStatus),
+            2 => Some(StatusKind::LastSuccessfulTime),
+            3 => Some(StatusKind::Terminated),
+            _ => None,
+        }
+    }
+}
+
+/// Receives log messages: (status, category, message).
+pub type Logger = Box<dyn Fn(Status, &str, &str) + Send>;
+
+/// The object-safe face of an instance, used by the C shim. Every method assumes the call was
+/// already checked against [`allowed`] by [`Component::check_call`].
+pub trait Component: Send {
+    fn state(&self) -> FmiState;
+    fn guid(&self) -> &'static str;
+    /// Log a message (errors are always logged; other statuses only with debug logging on).
+    fn log(&self, status: Status, msg: &str);
+    /// Refuse (and log) a call that the state machine does not allow in the current state.
+    fn check_call(&self, call: Call) -> Result<(), Status> {
+        if allowed(call, self.state()) {
+            Ok(())
+        } else {
+            self.log(Status::Error, &format!("{}: not allowed in state {:?}", call.name(), self.state()));
+            Err(Status::Error)
+        }
+    }
+    /// Mark the instance Fatal (after a panic was caught).
+    fn set_fatal(&mut self);
+    fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Status;
+    fn setup_experiment(&mut self, tolerance: Option<f64>, start_s: f64, stop_s: Option<f64>) -> Status;
+    fn enter_initialization_mode(&mut self) -> Status;
+    fn exit_initialization_mode(&mut self) -> Status;
+    fn terminate(&mut self) -> Status;
+    fn reset(&mut self) -> Status;
+    fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status;
+    fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Status;
+    fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Status;
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status;
+    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status;
+    fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Status;
+    /// String variables: none are declared, so any value reference is unknown.
+    fn check_string_vrs(&self, call: Call, vrs: &[u32]) -> Status {
+        match vrs.first() {
+            None => Status::Ok,
+            Some(vr) => {
+                self.log(Status::Error, &format!("{}: unknown value reference {vr} (this FMU declares no String variables)", call.name()));
+                Status::Error
+            }
+        }
+    }
+    fn do_step(&mut self, t_s: f64, h_s: f64) -> Status;
+    /// The instance's state in the versioned byte format ([`FORMAT_VERSION`]).
+    fn serialize(&self) -> Vec<u8>;
+    /// Check bytes without applying them.
+    fn check_serialized(&self, bytes: &[u8]) -> Result<(), String>;
+    /// Restore from bytes; on error nothing changes.
+    fn deserialize(&mut self, bytes: &[u8]) -> Status;
+    fn real_status(&self, kind: StatusKind) -> Result<f64, String>;
+    fn boolean_status(&self, kind: StatusKind) -> Result<bool, String>;
+    /// Current communication time.
+    fn time(&self) -> f64;
+}
+
+/// Time as `anchor + n·h`: no drift from repeated addition; re-anchored when `h` changes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Clock {
+    pub start_s: f64,
+    anchor_s: f64,
+    n: u64,
+    h_s: f64,
+}
+
+impl Clock {
+    pub fn new(start_s: f64) -> Clock {
+        Clock { start_s, anchor_s: start_s, n: 0, h_s: 0.0 }
+    }
+    #[inline]
+    pub fn now(&self) -> f64 {
+        self.anchor_s + self.n as f64 * self.h_s
+    }
+    #[inline]
+    pub fn advance(&mut self, h_s: f64) {
+        if h_s.to_bits() != self.h_s.to_bits() {
+            self.anchor_s = self.now();
+            self.n = 0;
+            self.h_s = h_s;
+        }
+        self.n += 1;
+    }
+    /// Tolerance on a host's communication point: hosts accumulate `t += h`.
+    #[inline]
+    pub fn tolerance(&self) -> f64 {
+        1e-9 * self.now().abs().max(1.0)
+    }
+}
+
+/// Serialized FMU-state byte format version.
+pub const FORMAT_VERSION: u16 = 1;
+const MAGIC: &[u8; 4] = b"QFMU";
+const END: &[u8; 4] = b"END1";
+
+/// A generic instance of model `M`.
+pub struct Instance<M: Model> {
+    logger: Logger,
+    logging_on: bool,
+    state: FmiState,
+    vars: M::Vars,
+    model: Option<M>,
+    /// Parameters set since the model was last configured.
+    params_dirty: bool,
+    /// Inputs, time or internal state changed since the calculated outputs were computed.
+    outputs_dirty: bool,
+    clock: Clock,
+    stop_s: Option<f64>,
+}
+
+impl<M: Model> Instance<M> {
+    pub fn new(logger: Logger, logging_on: bool) -> Self {
+        Instance {
+            logger,
+            logging_on,
+            state: FmiState::Instantiated,
+            vars: M::Vars::default(),
+            model: None,
+            params_dirty: true,
+            outputs_dirty: true,
+            clock: Clock::new(0.0),
+            stop_s: None,
+        }
+    }
+
+    /// The variable values (for tests and in-process hosts).
+    pub fn vars(&self) -> &M::Vars {
+        &self.vars
+    }
+
+    fn err(&self, msg: String) -> Status {
+        self.log(Status::Error, &msg);
+        Status::Error
+    }
+
+    fn debug(&self, msg: impl FnOnce() -> String) {
+        if self.logging_on {
+            (self.logger)(Status::Ok, "logAll", &msg());
+        }
+    }
+
+    fn lookup(&self, call: Call, vr: u32, ty: VarType) -> Result<&'static VarInfo, Status> {
+        match M::Vars::info(vr) {
+            None => Err(self.err(format!("{}: unknown value reference {vr}", call.name()))),
+            Some(info) if info.ty != ty => Err(self.err(format!(
+                "{}: variable {} (value reference {vr}) is of type {:?}, not {:?}",
+                call.name(),
+                info.name,
+                info.ty,
+                ty
+            ))),
+            Some(info) => Ok(info),
+        }
+    }
+
+    fn check_settable(&self, call: Call, info: &VarInfo) -> Result<(), Status> {
+        let ok = match self.state {
+            FmiState::Instantiated => info.settable_instantiated(),
+            FmiState::InitializationMode => info.settable_initialization(),
+            FmiState::StepComplete => info.settable_step(),
+            _ => false,
+        };
+        if ok {
+            Ok(())
+        } else {
+            Err(self.err(format!(
+                "{}: variable {} (causality {:?}, variability {:?}) cannot be set in state {:?}",
+                call.name(),
+                info.name,
+                info.causality,
+                info.variability,
+                self.state
+            )))
+        }
+    }
+
+    fn mark_set(&mut self, info: &VarInfo) {
+        match info.causality {
+            Causality::Parameter => {
+                self.params_dirty = true;
+                self.outputs_dirty = true;
+            }
+            _ => self.outputs_dirty = true,
+        }
+    }
+
+    /// Make sure the calculated outputs are up to date.
+    fn refresh_outputs(&mut self, call: Call) -> Result<(), Status> {
+        if !self.outputs_dirty {
+            return Ok(());
+        }
+        let t = self.clock.now();
+        let result = if self.params_dirty || self.model.is_none() {
+            M::configure(&self.vars).and_then(|m| m.compute_outputs(&mut self.vars, t))
+        } else {
+            let model = self.model.as_ref().expect("configured");
+            model.compute_outputs(&mut self.vars, t)
+        };
+        match result {
+            Ok(()) => {
+                self.outputs_dirty = false;
+                Ok(())
+            }
+            Err(msg) => Err(self.err(format!("{}: {msg}", call.name()))),
+        }
+    }
+
+    fn needs_outputs(infos: impl Iterator<Item = &'static VarInfo>) -> bool {
+        let mut any = false;
+        for i in infos {
+            any |= i.initial == Initial::Calculated;
+        }
+        any
+    }
+
+    fn configure(&mut self, call: Call) -> Result<(), Status> {
+        match M::configure(&self.vars) {
+            Ok(m) => {
+                self.model = Some(m);
+                self.params_dirty = false;
+                self.outputs_dirty = true;
+                Ok(())
+            }
+            Err(msg) => Err(self.err(format!("{}: {msg}", call.name()))),
+        }
+    }
+
+    fn write_bytes(&self) -> Vec<u8> {
+        let mut out = Vec::with_capacity(64 + 9 * M::Vars::variables().len() + 8 * M::N_INTERNAL);
+        out.extend_from_slice(MAGIC);
+        out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+        let g = M::Vars::GUID.as_bytes();
+        out.extend_from_slice(&(g.len() as u16).to_le_bytes());
+        out.extend_from_slice(g);
+        out.push(self.state as u8);
+        let flags = (self.outputs_dirty as u8)
+            | (self.params_dirty as u8) << 1
+            | (self.model.is_some() as u8) << 2
+            | (self.stop_s.is_some() as u8) << 3;
+        out.push(flags);
+        for v in [self.clock.start_s, self.clock.anchor_s] {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+        out.extend_from_slice(&self.clock.n.to_le_bytes());
+        out.extend_from_slice(&self.clock.h_s.to_le_bytes());
+        out.extend_from_slice(&self.stop_s.unwrap_or(0.0).to_le_bytes());
+        let vars = M::Vars::variables();
+        out.extend_from_slice(&(vars.len() as u32).to_le_bytes());
+        for info in vars {
+            match info.ty {
+                VarType::Real => out.extend_from_slice(&self.vars.get_real(info.vr).unwrap_or(0.0).to_le_bytes()),
+                VarType::Integer => out.extend_from_slice(&self.vars.get_integer(info.vr).unwrap_or(0).to_le_bytes()),
+                VarType::Boolean => out.push(self.vars.get_boolean(info.vr).unwrap_or(false) as u8),
+            }
+        }
+        let mut internal = Vec::with_capacity(M::N_INTERNAL);
+        if let Some(m) = &self.model {
+            m.save(&mut internal);
+        }
+        out.extend_from_slice(&(internal.len() as u32).to_le_bytes());
+        for v in internal {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+        out.extend_from_slice(END);
+        out
+    }
+
+    /// Parse bytes into a complete new instance state; nothing is applied here.
+    fn read_bytes(&self, bytes: &[u8]) -> Result<Restored<M>, String> {
+        let mut r = Reader { b: bytes, pos: 0 };
+        if r.take(4)? != MAGIC {
+            return Err("not a quadrotor-fmu FMU state (bad magic)".into());
+        }
+        let version = r.u16()?;
+        if version != FORMAT_VERSION {
+            return Err(format!("FMU state format version {version} is not supported (expected {FORMAT_VERSION})"));
+        }
+        let glen = r.u16()? as usize;
+        let guid = r.take(glen)?;
+        if guid != M::Vars::GUID.as_bytes() {
+            return Err(format!(
+                "FMU state belongs to another model (GUID {}), this is {} {}",
+                String::from_utf8_lossy(guid),
+                M::Vars::MODEL_NAME,
+                M::Vars::GUID
+            ));
+        }
+        let st = r.u8()?;
+        let state = FmiState::from_u8(st).ok_or_else(|| format!("invalid FMI state code {st}"))?;
+        if matches!(state, FmiState::StepInProgress | FmiState::Fatal) {
+            return Err(format!("FMU state records state {state:?}, which cannot be restored"));
+        }
+        let flags = r.u8()?;
+        if flags & !0x0f != 0 {
+            return Err(format!("invalid flags byte {flags:#x}"));
+        }
+        let start_s = r.f64()?;
+        let anchor_s = r.f64()?;
+        let n = r.u64()?;
+        let h_s = r.f64()?;
+        let stop = r.f64()?;
+        for (name, v) in [("start time", start_s), ("time anchor", anchor_s), ("step size", h_s), ("stop time", stop)] {
+            if !v.is_finite() {
+                return Err(format!("{name} {v} is not finite"));
+            }
+        }
+        if h_s < 0.0 {
+            return Err(format!("step size {h_s} is negative"));
+        }
+        let clock = Clock { start_s, anchor_s, n, h_s };
+        if !clock.now().is_finite() {
+            return Err("time is not finite".into());
+        }
+        let infos = M::Vars::variables();
+        let count = r.u32()? as usize;
+        if count != infos.len() {
+            return Err(format!("FMU state holds {count} variables, the model declares {}", infos.len()));
+        }
+        let mut vars = M::Vars::default();
+        for info in infos {
+            match info.ty {
+                VarType::Real => {
+                    let v = r.f64()?;
+                    if !v.is_finite() {
+                        return Err(format!("variable {} = {v} is not finite", info.name));
+                    }
+                    if info.causality != Causality::Output && (v < info.min || v > info.max) {
+                        return Err(format!("variable {} = {v} is outside [{}, {}]", info.name, info.min, info.max));
+                    }
+                    if info.causality == Causality::Parameter {
+                        M::check_real(info, v).map_err(|e| format!("variable {e}"))?;
+                    }
+                    vars.set_real(info.vr, v);
+                }
+                VarType::Integer => {
+                    let v = r.i32()?;
+                    if (v as f64) < info.min || (v as f64) > info.max {
+                        return Err(format!("variable {} = {v} is outside [{}, {}]", info.name, info.min, info.max));
+                    }
+                    vars.set_integer(info.vr, v);
+                }
+                VarType::Boolean => {
+                    let v = r.u8()?;
+                    if v > 1 {
+                        return Err(format!("variable {} has invalid boolean byte {v}", info.name));
+                    }
+                    vars.set_boolean(info.vr, v == 1);
+                }
+            }
+        }
+        let n_internal = r.u32()? as usize;
+        let configured = flags & 4 != 0;
+        let expected = if configured { M::N_INTERNAL } else { 0 };
+        if n_internal != expected {
+            return Err(format!("FMU state holds {n_internal} internal values, expected {expected}"));
+        }
+        let mut internal = Vec::with_capacity(n_internal);
+        for _ in 0..n_internal {
+            let v = r.f64()?;
+            if !v.is_finite() {
+                return Err(format!("internal value {v} is not finite"));
+            }
+            internal.push(v);
+        }
+        if r.take(4)? != END {
+            return Err("bad end marker".into());
+        }
+        if r.pos != bytes.len() {
+            return Err(format!("{} trailing bytes", bytes.len() - r.pos));
+        }
+        let model = if configured {
+            let mut m = M::configure(&vars)?;
+            m.load(&internal)?;
+            Some(m)
+        } else {
+            None
+        };
+        if model.is_none() && !matches!(state, FmiState::Instantiated) {
+            return Err(format!("FMU state in state {state:?} has no configured model"));
+        }
+        Ok(Restored {
+            state,
+            vars,
+            model,
+            outputs_dirty: true,
+            params_dirty: flags & 2 != 0,
+            clock,
+            stop_s: if flags & 8 != 0 { Some(stop) } else { None },
+        })
+    }
+}
+
+struct Restored<M: Model> {
+    state: FmiState,
+    vars: M::Vars,
+    model: Option<M>,
+    outputs_dirty: bool,
+    params_dirty: bool,
+    clock: Clock,
+    stop_s: Option<f64>,
+}
+
+struct Reader<'a> {
+    b: &'a [u8],
+    pos: usize,
+}
+
+impl<'a> Reader<'a> {
+    fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
+        let end = self.pos.checked_add(n).filter(|e| *e <= self.b.len()).ok_or_else(|| {
+            format!("FMU state is truncated ({} bytes, needed {} at offset {})", self.b.len(), n, self.pos)
+        })?;
+        let s = &self.b[self.pos..end];
+        self.pos = end;
+        Ok(s)
+    }
+    fn arr<const N: usize>(&mut self) -> Result<[u8; N], String> {
+        let mut a = [0u8; N];
+        a.copy_from_slice(self.take(N)?);
+        Ok(a)
+    }
+    fn u8(&mut self) -> Result<u8, String> {
+        Ok(self.take(1)?[0])
+    }
+    fn u16(&mut self) -> Result<u16, String> {
+        Ok(u16::from_le_bytes(self.arr()?))
+    }
+    fn u32(&mut self) -> Result<u32, String> {
+        Ok(u32::from_le_bytes(self.arr()?))
+    }
+    fn i32(&mut self) -> Result<i32, String> {
+        Ok(i32::from_le_bytes(self.arr()?))
+    }
+    fn u64(&mut self) -> Result<u64, String> {
+        Ok(u64::from_le_bytes(self.arr()?))
+    }
+    fn f64(&mut self) -> Result<f64, String> {
+        Ok(f64::from_le_bytes(self.arr()?))
+    }
+}
+
+impl<M: Model> Component for Instance<M> {
+    fn state(&self) -> FmiState {
+        self.state
+    }
+
+    fn guid(&self) -> &'static str {
+        M::Vars::GUID
+    }
+
+    fn log(&self, status: Status, msg: &str) {
+        let category = match status {
+            Status::Error | Status::Fatal => "logStatusError",
+            Status::Warning | Status::Discard => "logStatusWarning",
+            _ => "logAll",
+        };
+        if status >= Status::Warning || self.logging_on {
+            (self.logger)(status, category, msg);
+        }
+    }
+
+    fn set_fatal(&mut self) {
+        self.state = FmiState::Fatal;
+    }
+
+    fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Status {
+        for c in categories {
+            if !M::Vars::LOG_CATEGORIES.contains(c) {
+                return self.err(format!(
+                    "fmi2SetDebugLogging: unknown log category '{c}' (declared: {})",
+                    M::Vars::LOG_CATEGORIES.join(", ")
+                ));
+            }
+        }
+        self.logging_on = on;
+        Status::Ok
+    }
+
+    fn setup_experiment(&mut self, tolerance: Option<f64>, start_s: f64, stop_s: Option<f64>) -> Status {
+        if !start_s.is_finite() {
+            return self.err(format!("fmi2SetupExperiment: startTime = {start_s} is not finite"));
+        }
+        if let Some(stop) = stop_s {
+            if !stop.is_finite() || stop < start_s {
+                return self.err(format!("fmi2SetupExperiment: stopTime = {stop} must be finite and >= startTime = {start_s}"));
+            }
+        }
+        if let Some(tol) = tolerance {
+            if !(tol.is_finite() && tol > 0.0) {
+                return self.err(format!("fmi2SetupExperiment: tolerance = {tol} must be finite and > 0"));
+            }
+        }
+        self.clock = Clock::new(start_s);
+        self.stop_s = stop_s;
+        self.debug(|| format!("fmi2SetupExperiment: start {start_s} s, stop {stop_s:?}"));
+        Status::Ok
+    }
+
+    fn enter_initialization_mode(&mut self) -> Status {
+        if let Err(s) = self.configure(Call::EnterInitializationMode) {
+            return s;
+        }
+        self.state = FmiState::InitializationMode;
+        Status::Ok
+    }
+
+    fn exit_initialization_mode(&mut self) -> Status {
+        if self.params_dirty || self.model.is_none() {
+            if let Err(s) = self.configure(Call::ExitInitializationMode) {
+                return s;
+            }
+        }
+        self.state = FmiState::StepComplete;
+        Status::Ok
+    }
+
+    fn terminate(&mut self) -> Status {
+        self.state = FmiState::Terminated;
+        Status::Ok
+    }
+
+    fn reset(&mut self) -> Status {
+        self.vars = M::Vars::default();
+        self.model = None;
+        self.params_dirty = true;
+        self.outputs_dirty = true;
+        self.clock = Clock::new(0.0);
+        self.stop_s = None;
+        self.state = FmiState::Instantiated;
+        Status::Ok
+    }
+
+    fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
+        let mut need = false;
+        for vr in vrs {
+            match self.lookup(Call::GetReal, *vr, VarType::Real) {
+                Ok(info) => need |= Self::needs_outputs(std::iter::once(info)),
+                Err(s) => return s,
+            }
+        }
+        if need {
+            if let Err(s) = self.refresh_outputs(Call::GetReal) {
+                return s;
+            }
+        }
+        for (o, vr) in out.iter_mut().zip(vrs) {
+            *o = self.vars.get_real(*vr).unwrap_or(f64::NAN);
+        }
+        Status::Ok
+    }
+
+    fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
+        for vr in vrs {
+            if let Err(s) = self.lookup(Call::GetInteger, *vr, VarType::Integer) {
+                return s;
+            }
+        }
+        for (o, vr) in out.iter_mut().zip(vrs) {
+            *o = self.vars.get_integer(*vr).unwrap_or(0);
+        }
+        Status::Ok
+    }
+
+    fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Status {
+        for vr in vrs {
+            if let Err(s) = self.lookup(Call::GetBoolean, *vr, VarType::Boolean) {
+                return s;
+            }
+        }
+        for (o, vr) in out.iter_mut().zip(vrs) {
+            *o = self.vars.get_boolean(*vr).unwrap_or(false);
+        }
+        Status::Ok
+    }
+
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
+        // Validate everything first: a rejected call changes nothing.
+        for (vr, v) in vrs.iter().zip(values) {
+            let info = match self.lookup(Call::SetReal, *vr, VarType::Real) {
+                Ok(i) => i,
+                Err(s) => return s,
+            };
+            if let Err(s) = self.check_settable(Call::SetReal, info) {
+                return s;
+            }
+            if !v.is_finite() {
+                return self.err(format!("fmi2SetReal: variable {} = {v} rejected: the value must be finite", info.name));
+            }
+            if *v < info.min || *v > info.max {
+                return self.err(format!(
+                    "fmi2SetReal: variable {} = {v} rejected: outside its declared range [{}, {}]",
+                    info.name, info.min, info.max
+                ));
+            }
+            if let Err(msg) = M::check_real(info, *v) {
+                return self.err(format!("fmi2SetReal: {msg}"));
+            }
+        }
+        for (vr, v) in vrs.iter().zip(values) {
+            self.vars.set_real(*vr, *v);
+            self.mark_set(M::Vars::info(*vr).expect("checked"));
+        }
+        Status::Ok
+    }
+
+    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status {
+        for (vr, v) in vrs.iter().zip(values) {
+            let info = match self.lookup(Call::SetInteger, *vr, VarType::Integer) {
+                Ok(i) => i,
+                Err(s) => return s,
+            };
+            if let Err(s) = self.check_settable(Call::SetInteger, info) {
+                return s;
+            }
+            if !info.enum_items.is_empty() && !info.enum_items.iter().any(|(_, iv)| iv == v) {
+                let items: Vec<String> = info.enum_items.iter().map(|(n, iv)| format!("{iv} = {n}")).collect();
+                return self.err(format!(
+                    "fmi2SetInteger: variable {} = {v} rejected: not an item of its enumeration ({})",
+                    info.name,
+                    items.join(", ")
+                ));
+            }
+            if (*v as f64) < info.min || (*v as f64) > info.max {
+                return self.err(format!(
+                    "fmi2SetInteger: variable {} = {v} rejected: outside its declared range [{}, {}]",
+                    info.name, info.min, info.max
+                ));
+            }
+            if let Err(msg) = M::check_integer(info, *v) {
+                return self.err(format!("fmi2SetInteger: {msg}"));
+            }
+        }
+        for (vr, v) in vrs.iter().zip(values) {
+            self.vars.set_integer(*vr, *v);
+            self.mark_set(M::Vars::info(*vr).expect("checked"));
+        }
+        Status::Ok
+    }
+
+    fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Status {
+        for vr in vrs {
+            let info = match self.lookup(Call::SetBoolean, *vr, VarType::Boolean) {
+                Ok(i) => i,
+                Err(s) => return s,
+            };
+            if let Err(s) = self.check_settable(Call::SetBoolean, info) {
+                return s;
+            }
+        }
+        for (vr, v) in vrs.iter().zip(values) {
+            self.vars.set_boolean(*vr, *v);
+            self.mark_set(M::Vars::info(*vr).expect("checked"));
+        }
+        Status::Ok
+    }
+
+    fn do_step(&mut self, t_s: f64, h_s: f64) -> Status {
+        if !(h_s.is_finite() && h_s > 0.0) {
+            return self.err(format!("fmi2DoStep: communicationStepSize = {h_s} rejected: it must be finite and > 0"));
+        }
+        let now = self.clock.now();
+        if !t_s.is_finite() || (t_s - now).abs() > self.clock.tolerance() {
+            return self.err(format!(
+                "fmi2DoStep: currentCommunicationPoint = {t_s} does not match the FMU's time {now} (tolerance {:e})",
+                self.clock.tolerance()
+            ));
+        }
+        if let Some(stop) = self.stop_s {
+            if now + h_s > stop + self.clock.tolerance().max(1e-9 * h_s) {
+                return self.err(format!("fmi2DoStep: a step to {} passes the stopTime {stop} set by fmi2SetupExperiment", now + h_s));
+            }
+        }
+        if self.params_dirty {
+            if let Err(s) = self.configure(Call::DoStep) {
+                return s;
+            }
+        }
+        let model = self.model.as_mut().expect("configured at initialization");
+        match model.do_step(&mut self.vars, now, h_s) {
+            Ok(()) => {
+                self.clock.advance(h_s);
+                self.outputs_dirty = true;
+                Status::Ok
+            }
+            Err(msg) => {
+                let s = self.err(format!("fmi2DoStep: step from t = {now} s with h = {h_s} s failed: {msg}"));
+                self.state = FmiState::Error;
+                s
+            }
+        }
+    }
+
+    fn serialize(&self) -> Vec<u8> {
+        self.write_bytes()
+    }
+
+    fn check_serialized(&self, bytes: &[u8]) -> Result<(), String> {
+        self.read_bytes(bytes).map(|_| ())
+    }
+
+    fn deserialize(&mut self, bytes: &[u8]) -> Status {
+        match self.read_bytes(bytes) {
+            Ok(r) => {
+                self.state = r.state;
+                self.vars = r.vars;
+                self.model = r.model;
+                self.outputs_dirty = r.outputs_dirty;
+                self.params_dirty = r.params_dirty;
+                self.clock = r.clock;
+                self.stop_s = r.stop_s;
+                Status::Ok
+            }
+            Err(msg) => self.err(format!("fmi2SetFMUstate: {msg}")),
+        }
+    }
+
+    fn real_status(&self, kind: StatusKind) -> Result<f64, String> {
+        match kind {
+            StatusKind::LastSuccessfulTime => Ok(self.clock.now()),
+            k => Err(format!("fmi2GetRealStatus: status kind {k:?} is not a Real status")),
+        }
+    }
+
+    fn boolean_status(&self, kind: StatusKind) -> Result<bool, String> {
+        match kind {
+            StatusKind::Terminated => Ok(false),
+            k => Err(format!("fmi2GetBooleanStatus: status kind {k:?} is not a Boolean status")),
+        }
+    }
+
+    fn time(&self) -> f64 {
+        self.clock.now()
+    }
+}

@@ -1,0 +1,15 @@
+//! quadrotor-fmu: FMI 2.0 Co-Simulation FMUs of the quadrotor plant, the improved-BP sliding
+//! mode controller and the reference trajectory of "Improved BP network based sliding model
+//! tracking control for a quadrotor UAV".
+//!
+//! Layout: [`dynamics`], [`control`], [`trajectory`] are the models in plain safe Rust;
+//! [`model`] is the small interface the generic FMI layer ([`instance`]) drives; [`fmus`]
+//! adapts each model to its generated variable table; [`fmi2`] is the C API, the only module
+//! with `unsafe`; [`package`] writes the `.fmu` archives.
+
+pub mod dynamics;
+pub mod fmi2;
+pub mod fmus;
+pub mod instance;
+pub mod model;
+pub mod package;

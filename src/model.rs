@@ -1,0 +1,162 @@
+//! The small interface between the generic FMI layer and a model.
+//!
+//! A model is plain Rust: it sees its generated `Vars` struct (one field per declared variable)
+//! and never a C type. The FMI layer ([`crate::instance`]) does everything else: the state
+//! machine, value-reference lookup, type/causality/finiteness checks, time keeping, FMU state.
+#![forbid(unsafe_code)]
+
+/// FMI 2.0 base type of a variable as seen through the C API (Enumeration is `Integer`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VarType {
+    Real,
+    Integer,
+    Boolean,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+    Local,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variability {
+    Constant,
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Initial {
+    Exact,
+    Approx,
+    Calculated,
+    /// No `initial` attribute (inputs).
+    None,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Start {
+    None,
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+}
+
+/// One declared variable (generated from the modelDescription by build.rs).
+#[derive(Debug)]
+pub struct VarInfo {
+    pub name: &'static str,
+    pub vr: u32,
+    pub ty: VarType,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub initial: Initial,
+    pub start: Start,
+    /// Declared range (for an Enumeration: the smallest and largest item value).
+    pub min: f64,
+    pub max: f64,
+    pub unit: &'static str,
+    pub description: &'static str,
+    /// Enumeration items (name, value); empty for other types.
+    pub enum_items: &'static [(&'static str, i32)],
+    /// True for an output that depends on inputs (direct feedthrough).
+    pub depends_on_inputs: bool,
+}
+
+impl VarInfo {
+    /// FMI 2.0 §2.2.7: may `fmi2SetXXX` be called on this variable before initialization
+    /// (state Instantiated)?
+    pub fn settable_instantiated(&self) -> bool {
+        self.variability != Variability::Constant
+            && (matches!(self.initial, Initial::Exact | Initial::Approx) || self.causality == Causality::Input)
+    }
+    /// ... in Initialization Mode?
+    pub fn settable_initialization(&self) -> bool {
+        self.variability != Variability::Constant
+            && (self.initial == Initial::Exact || self.causality == Causality::Input)
+    }
+    /// ... during stepping (StepComplete)?
+    pub fn settable_step(&self) -> bool {
+        self.causality == Causality::Input
+            || (self.causality == Causality::Parameter && self.variability == Variability::Tunable)
+    }
+}
+
+/// Generated per model: typed access to the variable values by value reference.
+pub trait VarStore: Clone + Default + Send + std::fmt::Debug + 'static {
+    const MODEL_NAME: &'static str;
+    const GUID: &'static str;
+    const LOG_CATEGORIES: &'static [&'static str];
+    fn variables() -> &'static [VarInfo];
+    fn get_real(&self, vr: u32) -> Option<f64>;
+    fn set_real(&mut self, vr: u32, value: f64) -> bool;
+    fn get_integer(&self, vr: u32) -> Option<i32>;
+    fn set_integer(&mut self, vr: u32, value: i32) -> bool;
+    fn get_boolean(&self, vr: u32) -> Option<bool>;
+    fn set_boolean(&mut self, vr: u32, value: bool) -> bool;
+
+    /// The declaration of value reference `vr` (references are 0..N-1, checked by build.rs).
+    #[inline]
+    fn info(vr: u32) -> Option<&'static VarInfo> {
+        Self::variables().get(vr as usize)
+    }
+}
+
+/// A model driven by the generic FMI layer.
+///
+/// Every method returns `Err(message)` to refuse; the layer then reports `fmi2Error` with the
+/// message and keeps the instance exactly as it was before the call.
+pub trait Model: Clone + Send + std::fmt::Debug + 'static {
+    type Vars: VarStore;
+
+    /// Check one value before it is stored (per-variable meaning, e.g. `m > 0`). Finiteness, type,
+    /// declared min/max and settability are already checked by the layer.
+    fn check_real(_info: &VarInfo, _value: f64) -> Result<(), String> {
+        Ok(())
+    }
+    fn check_integer(_info: &VarInfo, _value: i32) -> Result<(), String> {
+        Ok(())
+    }
+
+    /// Build the model from the parameter values (cross-parameter checks go here). Called when
+    /// entering and leaving Initialization Mode and whenever the parameters changed since.
+    fn configure(vars: &Self::Vars) -> Result<Self, String>;
+
+    /// Compute the outputs that depend on the current inputs, time and internal state
+    /// (direct feedthrough). Called lazily before such an output is read.
+    fn compute_outputs(&self, _vars: &mut Self::Vars, _time_s: f64) -> Result<(), String> {
+        Ok(())
+    }
+
+    /// Advance from `t_s` to `t_s + h_s`. On `Err` the layer discards every change.
+    fn do_step(&mut self, vars: &mut Self::Vars, t_s: f64, h_s: f64) -> Result<(), String>;
+
+    /// Number of internal `f64` values in [`Model::save`].
+    const N_INTERNAL: usize = 0;
+    /// Internal state beyond the variables (for FMU state), exactly `N_INTERNAL` values.
+    fn save(&self, _out: &mut Vec<f64>) {}
+    /// Restore what [`Model::save`] wrote (called on a model freshly built by `configure`).
+    fn load(&mut self, _values: &[f64]) -> Result<(), String> {
+        Ok(())
+    }
+}
+
+/// Shared check for a parameter that must be strictly positive.
+pub fn require_positive(info: &VarInfo, value: f64) -> Result<(), String> {
+    if value > 0.0 {
+        Ok(())
+    } else {
+        Err(format!("{} = {value} is invalid: it must be > 0 ({})", info.name, info.description))
+    }
+}
+
+/// Include the generated variable tables.
+pub mod generated {
+    include!(concat!(env!("OUT_DIR"), "/models.rs"));
+}
