@@ -1,7 +1,9 @@
 //! One adapter per FMU: its generated variable table <-> its model.
 #![forbid(unsafe_code)]
 
+pub mod controller;
 pub mod plant;
+pub mod trajectory;
 
 use crate::instance::{Component, Instance, Logger};
 use crate::model::generated;
@@ -22,16 +24,26 @@ fn make<M: crate::model::Model>(logger: Logger, logging_on: bool) -> Box<dyn Com
     Box::new(Instance::<M>::new(logger, logging_on))
 }
 
+macro_rules! kind {
+    ($gen:ident, $model:ty, $doc:expr) => {
+        FmuKind {
+            model_name: generated::$gen::MODEL_NAME,
+            guid: generated::$gen::GUID,
+            description: generated::$gen::DESCRIPTION,
+            model_description_xml: generated::$gen::MODEL_DESCRIPTION_XML,
+            variables: &generated::$gen::VARIABLES,
+            doc_html: $doc,
+            new_instance: make::<$model>,
+        }
+    };
+}
+
 /// Every FMU this library serves, chosen at `fmi2Instantiate` by GUID.
-pub static REGISTRY: &[FmuKind] = &[FmuKind {
-    model_name: generated::quadrotor_plant::MODEL_NAME,
-    guid: generated::quadrotor_plant::GUID,
-    description: generated::quadrotor_plant::DESCRIPTION,
-    model_description_xml: generated::quadrotor_plant::MODEL_DESCRIPTION_XML,
-    variables: &generated::quadrotor_plant::VARIABLES,
-    doc_html: plant::DOC_HTML,
-    new_instance: make::<plant::Plant>,
-}];
+pub static REGISTRY: &[FmuKind] = &[
+    kind!(quadrotor_plant, plant::Plant, plant::DOC_HTML),
+    kind!(smc_bp_controller, controller::SmcBpControllerFmu, controller::DOC_HTML),
+    kind!(reference_trajectory, trajectory::ReferenceTrajectoryFmu, trajectory::DOC_HTML),
+];
 
 /// Look a model up by its GUID.
 pub fn by_guid(guid: &str) -> Option<&'static FmuKind> {

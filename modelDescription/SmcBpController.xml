@@ -1,0 +1,172 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!--
+  Source of the SmcBpController modelDescription. build.rs reads this file, checks it, derives the
+  Rust variable table from it, and writes the shipped modelDescription.xml with:
+    - guid="@GUID@" replaced by a GUID derived from this file's content;
+    - the <ModelStructure> rebuilt from the <Unknown name=... dependencies=...> entries below
+      (names instead of indices; "@inputs" means every input), plus a generated InitialUnknowns.
+  Value references are 0..N-1 in declaration order (the build fails otherwise).
+-->
+<fmiModelDescription
+  fmiVersion="2.0"
+  modelName="SmcBpController"
+  guid="@GUID@"
+  description="Four-channel sliding mode controller with online improved-BP tuning of the height/yaw manifold parameters and decoupled desired roll/pitch ('Improved BP network based sliding model tracking control for a quadrotor UAV'); also the 2-SMC and standard-BP baselines"
+  generationTool="quadrotor-fmu"
+  variableNamingConvention="flat"
+  numberOfEventIndicators="0">
+
+  <CoSimulation
+    modelIdentifier="SmcBpController"
+    needsExecutionTool="false"
+    canHandleVariableCommunicationStepSize="true"
+    canInterpolateInputs="false"
+    maxOutputDerivativeOrder="0"
+    canRunAsynchronuously="false"
+    canBeInstantiatedOnlyOncePerProcess="false"
+    canNotUseMemoryManagementFunctions="true"
+    canGetAndSetFMUstate="true"
+    canSerializeFMUstate="true"
+    providesDirectionalDerivative="false"/>
+
+  <UnitDefinitions>
+    <Unit name="m"><BaseUnit m="1"/></Unit>
+    <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+    <Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>
+    <Unit name="m/s3"><BaseUnit m="1" s="-3"/></Unit>
+    <Unit name="m/s4"><BaseUnit m="1" s="-4"/></Unit>
+    <Unit name="rad"><BaseUnit rad="1"/></Unit>
+    <Unit name="rad/s"><BaseUnit rad="1" s="-1"/></Unit>
+    <Unit name="rad/s2"><BaseUnit rad="1" s="-2"/></Unit>
+    <Unit name="rad/s3"><BaseUnit rad="1" s="-3"/></Unit>
+    <Unit name="kg"><BaseUnit kg="1"/></Unit>
+    <Unit name="kg.m2"><BaseUnit kg="1" m="2"/></Unit>
+    <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>
+    <Unit name="1/s"><BaseUnit s="-1"/></Unit>
+    <Unit name="1"><BaseUnit/></Unit>
+  </UnitDefinitions>
+
+  <TypeDefinitions>
+    <SimpleType name="Method">
+      <Enumeration>
+        <Item name="two_smc" value="1" description="2-SMC: fixed gains, zero desired roll and pitch"/>
+        <Item name="standard_bp" value="2" description="Standard BP network tuning (Eq 15), zero desired roll and pitch"/>
+        <Item name="improved_bp" value="3" description="Improved BP (variable learning rate and momentum, Eq 18-20) with decoupled desired roll and pitch (Eq 6-7)"/>
+      </Enumeration>
+    </SimpleType>
+  </TypeDefinitions>
+
+  <LogCategories>
+    <Category name="logStatusError" description="Errors: rejected calls and values, failed steps"/>
+    <Category name="logStatusWarning" description="Warnings"/>
+    <Category name="logAll" description="Every call (debug logging)"/>
+  </LogCategories>
+
+  <DefaultExperiment startTime="0" stopTime="60" stepSize="0.001"/>
+
+  <ModelVariables>
+
+    <ScalarVariable name="x" valueReference="0" causality="input" variability="continuous" description="Measured position x (plant output)"><Real unit="m" start="0"/></ScalarVariable>
+    <ScalarVariable name="y" valueReference="1" causality="input" variability="continuous" description="Measured position y (plant output)"><Real unit="m" start="0"/></ScalarVariable>
+    <ScalarVariable name="z" valueReference="2" causality="input" variability="continuous" description="Measured height z (plant output)"><Real unit="m" start="0"/></ScalarVariable>
+    <ScalarVariable name="phi" valueReference="3" causality="input" variability="continuous" description="Measured roll angle (plant output)"><Real unit="rad" start="0"/></ScalarVariable>
+    <ScalarVariable name="theta" valueReference="4" causality="input" variability="continuous" description="Measured pitch angle (plant output)"><Real unit="rad" start="0"/></ScalarVariable>
+    <ScalarVariable name="psi" valueReference="5" causality="input" variability="continuous" description="Measured yaw angle (plant output)"><Real unit="rad" start="0"/></ScalarVariable>
+    <ScalarVariable name="x_dot" valueReference="6" causality="input" variability="continuous" description="Measured velocity dx/dt (plant output)"><Real unit="m/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="y_dot" valueReference="7" causality="input" variability="continuous" description="Measured velocity dy/dt (plant output)"><Real unit="m/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="z_dot" valueReference="8" causality="input" variability="continuous" description="Measured velocity dz/dt (plant output)"><Real unit="m/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="phi_dot" valueReference="9" causality="input" variability="continuous" description="Measured roll rate (Euler-angle rate) (plant output)"><Real unit="rad/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="theta_dot" valueReference="10" causality="input" variability="continuous" description="Measured pitch rate (Euler-angle rate) (plant output)"><Real unit="rad/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="psi_dot" valueReference="11" causality="input" variability="continuous" description="Measured yaw rate (Euler-angle rate) (plant output)"><Real unit="rad/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="x_d" valueReference="12" causality="input" variability="continuous" description="Desired x position (trajectory output)"><Real unit="m" start="0"/></ScalarVariable>
+    <ScalarVariable name="x_d_dot" valueReference="13" causality="input" variability="continuous" description="Desired x velocity (derivative 1) (trajectory output)"><Real unit="m/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="x_d_ddot" valueReference="14" causality="input" variability="continuous" description="Desired x acceleration (derivative 2) (trajectory output)"><Real unit="m/s2" start="0"/></ScalarVariable>
+    <ScalarVariable name="x_d_dddot" valueReference="15" causality="input" variability="continuous" description="Desired x jerk (derivative 3) (trajectory output)"><Real unit="m/s3" start="0"/></ScalarVariable>
+    <ScalarVariable name="x_d_ddddot" valueReference="16" causality="input" variability="continuous" description="Desired x snap (derivative 4) (trajectory output)"><Real unit="m/s4" start="0"/></ScalarVariable>
+    <ScalarVariable name="y_d" valueReference="17" causality="input" variability="continuous" description="Desired y position (trajectory output)"><Real unit="m" start="0"/></ScalarVariable>
+    <ScalarVariable name="y_d_dot" valueReference="18" causality="input" variability="continuous" description="Desired y velocity (derivative 1) (trajectory output)"><Real unit="m/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="y_d_ddot" valueReference="19" causality="input" variability="continuous" description="Desired y acceleration (derivative 2) (trajectory output)"><Real unit="m/s2" start="0"/></ScalarVariable>
+    <ScalarVariable name="y_d_dddot" valueReference="20" causality="input" variability="continuous" description="Desired y jerk (derivative 3) (trajectory output)"><Real unit="m/s3" start="0"/></ScalarVariable>
+    <ScalarVariable name="y_d_ddddot" valueReference="21" causality="input" variability="continuous" description="Desired y snap (derivative 4) (trajectory output)"><Real unit="m/s4" start="0"/></ScalarVariable>
+    <ScalarVariable name="z_d" valueReference="22" causality="input" variability="continuous" description="Desired z position (trajectory output)"><Real unit="m" start="0"/></ScalarVariable>
+    <ScalarVariable name="z_d_dot" valueReference="23" causality="input" variability="continuous" description="Desired z velocity (derivative 1) (trajectory output)"><Real unit="m/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="z_d_ddot" valueReference="24" causality="input" variability="continuous" description="Desired z acceleration (derivative 2) (trajectory output)"><Real unit="m/s2" start="0"/></ScalarVariable>
+    <ScalarVariable name="z_d_dddot" valueReference="25" causality="input" variability="continuous" description="Desired z jerk (derivative 3) (trajectory output)"><Real unit="m/s3" start="0"/></ScalarVariable>
+    <ScalarVariable name="z_d_ddddot" valueReference="26" causality="input" variability="continuous" description="Desired z snap (derivative 4) (trajectory output)"><Real unit="m/s4" start="0"/></ScalarVariable>
+    <ScalarVariable name="psi_d" valueReference="27" causality="input" variability="continuous" description="Desired yaw angle (trajectory output)"><Real unit="rad" start="0"/></ScalarVariable>
+    <ScalarVariable name="psi_d_dot" valueReference="28" causality="input" variability="continuous" description="Desired yaw derivative 1 (trajectory output)"><Real unit="rad/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="psi_d_ddot" valueReference="29" causality="input" variability="continuous" description="Desired yaw derivative 2 (trajectory output)"><Real unit="rad/s2" start="0"/></ScalarVariable>
+    <ScalarVariable name="U1" valueReference="30" causality="output" variability="continuous" initial="calculated" description="Total thrust U1 (Eq 11)"><Real unit="N"/></ScalarVariable>
+    <ScalarVariable name="U2" valueReference="31" causality="output" variability="continuous" initial="calculated" description="Roll input U2 (Eq 11, corrected)"><Real unit="N"/></ScalarVariable>
+    <ScalarVariable name="U3" valueReference="32" causality="output" variability="continuous" initial="calculated" description="Pitch input U3 (Eq 11, corrected)"><Real unit="N"/></ScalarVariable>
+    <ScalarVariable name="U4" valueReference="33" causality="output" variability="continuous" initial="calculated" description="Yaw input U4 (Eq 11)"><Real unit="N"/></ScalarVariable>
+    <ScalarVariable name="s_z" valueReference="34" causality="output" variability="continuous" initial="calculated" description="Height sliding variable s_z = c_z e_z + de_z (Eq 8)"><Real unit="m/s"/></ScalarVariable>
+    <ScalarVariable name="s_phi" valueReference="35" causality="output" variability="continuous" initial="calculated" description="Roll/y sliding variable s_phi (Eq 9)"><Real unit="rad/s"/></ScalarVariable>
+    <ScalarVariable name="s_theta" valueReference="36" causality="output" variability="continuous" initial="calculated" description="Pitch/x sliding variable s_theta (Eq 9)"><Real unit="rad/s"/></ScalarVariable>
+    <ScalarVariable name="s_psi" valueReference="37" causality="output" variability="continuous" initial="calculated" description="Yaw sliding variable s_psi (Eq 8)"><Real unit="rad/s"/></ScalarVariable>
+    <ScalarVariable name="c_z" valueReference="38" causality="output" variability="continuous" initial="calculated" description="Height manifold coefficient c_z that produced the current U"><Real unit="1/s"/></ScalarVariable>
+    <ScalarVariable name="eps_z" valueReference="39" causality="output" variability="continuous" initial="calculated" description="Height reaching gain eps_z that produced the current U"><Real unit="m/s2"/></ScalarVariable>
+    <ScalarVariable name="c_psi" valueReference="40" causality="output" variability="continuous" initial="calculated" description="Yaw manifold coefficient c_psi that produced the current U"><Real unit="1/s"/></ScalarVariable>
+    <ScalarVariable name="eps_psi" valueReference="41" causality="output" variability="continuous" initial="calculated" description="Yaw reaching gain eps_psi that produced the current U"><Real unit="rad/s2"/></ScalarVariable>
+    <ScalarVariable name="alpha_z" valueReference="42" causality="output" variability="continuous" initial="calculated" description="Current learning rate of the height channel (Eq 18)"><Real unit="1"/></ScalarVariable>
+    <ScalarVariable name="alpha_psi" valueReference="43" causality="output" variability="continuous" initial="calculated" description="Current learning rate of the yaw channel (Eq 18)"><Real unit="1"/></ScalarVariable>
+    <ScalarVariable name="phi_d" valueReference="44" causality="output" variability="continuous" initial="calculated" description="Desired roll angle (Eq 6; 0 for 2-SMC and standard BP)"><Real unit="rad"/></ScalarVariable>
+    <ScalarVariable name="theta_d" valueReference="45" causality="output" variability="continuous" initial="calculated" description="Desired pitch angle (Eq 7; 0 for 2-SMC and standard BP)"><Real unit="rad"/></ScalarVariable>
+    <ScalarVariable name="method" valueReference="46" causality="parameter" variability="fixed" initial="exact" description="Control method: 1 two_smc (fixed gains, zero desired roll/pitch), 2 standard_bp (Eq 15 tuning, zero desired roll/pitch), 3 improved_bp (the paper's method)"><Enumeration declaredType="Method" start="3"/></ScalarVariable>
+    <ScalarVariable name="m" valueReference="47" causality="parameter" variability="fixed" initial="exact" description="Nominal mass used by the control law (must be > 0)"><Real unit="kg" start="1.1"/></ScalarVariable>
+    <ScalarVariable name="l" valueReference="48" causality="parameter" variability="fixed" initial="exact" description="Nominal arm length (must be > 0)"><Real unit="m" start="0.21"/></ScalarVariable>
+    <ScalarVariable name="Ix" valueReference="49" causality="parameter" variability="fixed" initial="exact" description="Nominal moment of inertia about x (must be > 0)"><Real unit="kg.m2" start="1.22"/></ScalarVariable>
+    <ScalarVariable name="Iy" valueReference="50" causality="parameter" variability="fixed" initial="exact" description="Nominal moment of inertia about y (must be > 0)"><Real unit="kg.m2" start="1.22"/></ScalarVariable>
+    <ScalarVariable name="Iz" valueReference="51" causality="parameter" variability="fixed" initial="exact" description="Nominal moment of inertia about z (must be > 0)"><Real unit="kg.m2" start="2.2"/></ScalarVariable>
+    <ScalarVariable name="g" valueReference="52" causality="parameter" variability="fixed" initial="exact" description="Nominal gravitational acceleration (must be > 0)"><Real unit="m/s2" start="9.8"/></ScalarVariable>
+    <ScalarVariable name="d" valueReference="53" causality="parameter" variability="fixed" initial="exact" description="Nominal yaw-moment coefficient (must be > 0)"><Real unit="m" start="1"/></ScalarVariable>
+    <ScalarVariable name="beta_z" valueReference="54" causality="parameter" variability="fixed" initial="exact" description="Height reaching-law gain beta_z (Table 2, >= 0)"><Real unit="1/s" start="0.3"/></ScalarVariable>
+    <ScalarVariable name="beta_psi" valueReference="55" causality="parameter" variability="fixed" initial="exact" description="Yaw reaching-law gain beta_psi (Table 2, >= 0)"><Real unit="1/s" start="2"/></ScalarVariable>
+    <ScalarVariable name="beta_phi" valueReference="56" causality="parameter" variability="fixed" initial="exact" description="Roll reaching-law gain beta_phi (Table 2, >= 0)"><Real unit="1/s" start="5"/></ScalarVariable>
+    <ScalarVariable name="beta_theta" valueReference="57" causality="parameter" variability="fixed" initial="exact" description="Pitch reaching-law gain beta_theta (Table 2, >= 0)"><Real unit="1/s" start="5"/></ScalarVariable>
+    <ScalarVariable name="eps_phi" valueReference="58" causality="parameter" variability="fixed" initial="exact" description="Roll reaching-law gain eps_phi (Table 2, >= 0)"><Real unit="rad/s2" start="0.5"/></ScalarVariable>
+    <ScalarVariable name="eps_theta" valueReference="59" causality="parameter" variability="fixed" initial="exact" description="Pitch reaching-law gain eps_theta (Table 2, >= 0)"><Real unit="rad/s2" start="0.5"/></ScalarVariable>
+    <ScalarVariable name="c3" valueReference="60" causality="parameter" variability="fixed" initial="exact" description="Roll manifold coefficient c3 (Eq 10, Table 2)"><Real unit="1/s" start="6"/></ScalarVariable>
+    <ScalarVariable name="c4" valueReference="61" causality="parameter" variability="fixed" initial="exact" description="Roll manifold coefficient c4 (Eq 10, Table 2, must be > 0)"><Real unit="1" start="1"/></ScalarVariable>
+    <ScalarVariable name="c7" valueReference="62" causality="parameter" variability="fixed" initial="exact" description="Pitch manifold coefficient c7 (Eq 10, Table 2)"><Real unit="1/s" start="6"/></ScalarVariable>
+    <ScalarVariable name="c8" valueReference="63" causality="parameter" variability="fixed" initial="exact" description="Pitch manifold coefficient c8 (Eq 10, Table 2, must be > 0)"><Real unit="1" start="1"/></ScalarVariable>
+    <ScalarVariable name="k_pos" valueReference="64" causality="parameter" variability="fixed" initial="exact" description="Numerator of c1 = -k_pos m/(T cos psi) and c5 = k_pos m/(T cos phi cos psi) (Eq 10)"><Real unit="rad/s3" start="6"/></ScalarVariable>
+    <ScalarVariable name="k_vel" valueReference="65" causality="parameter" variability="fixed" initial="exact" description="Numerator of c2 = -k_vel m/(T cos psi) and c6 = k_vel m/(T cos phi cos psi) (Eq 10)"><Real unit="rad/s2" start="11"/></ScalarVariable>
+    <ScalarVariable name="c_z0" valueReference="66" causality="parameter" variability="fixed" initial="exact" description="Start value c_z,0 of the height manifold coefficient (Table 2)"><Real unit="1/s" start="0.1"/></ScalarVariable>
+    <ScalarVariable name="eps_z0" valueReference="67" causality="parameter" variability="fixed" initial="exact" description="Start value eps_z,0 (Table 2)"><Real unit="m/s2" start="0.1"/></ScalarVariable>
+    <ScalarVariable name="c_psi0" valueReference="68" causality="parameter" variability="fixed" initial="exact" description="Start value c_psi,0 of the yaw manifold coefficient (Table 2)"><Real unit="1/s" start="0.1"/></ScalarVariable>
+    <ScalarVariable name="eps_psi0" valueReference="69" causality="parameter" variability="fixed" initial="exact" description="Start value eps_psi,0 (Table 2)"><Real unit="rad/s2" start="0.1"/></ScalarVariable>
+    <ScalarVariable name="alpha_z0" valueReference="70" causality="parameter" variability="fixed" initial="exact" description="Base learning rate alpha_z,0 of the height channel (Table 2, > 0)"><Real unit="1" start="0.01"/></ScalarVariable>
+    <ScalarVariable name="alpha_psi0" valueReference="71" causality="parameter" variability="fixed" initial="exact" description="Base learning rate alpha_psi,0 of the yaw channel (Table 2, > 0)"><Real unit="1" start="0.1"/></ScalarVariable>
+    <ScalarVariable name="k_inc" valueReference="72" causality="parameter" variability="fixed" initial="exact" description="Learning-rate increase factor k_inc (Eq 18, >= 1)"><Real unit="1" start="1.1"/></ScalarVariable>
+    <ScalarVariable name="k_dec" valueReference="73" causality="parameter" variability="fixed" initial="exact" description="Learning-rate decrease factor k_dec (Eq 18, in (0, 1))"><Real unit="1" start="0.9"/></ScalarVariable>
+    <ScalarVariable name="alpha_max" valueReference="74" causality="parameter" variability="fixed" initial="exact" description="Upper bound of the learning rate as a multiple of alpha0 (>= 1)"><Real unit="1" start="10"/></ScalarVariable>
+    <ScalarVariable name="eta" valueReference="75" causality="parameter" variability="fixed" initial="exact" description="Momentum factor eta (Eq 19-20, in [0, 1))"><Real unit="1" start="0.5"/></ScalarVariable>
+    <ScalarVariable name="c_min" valueReference="76" causality="parameter" variability="fixed" initial="exact" description="Lower projection bound of c_z and c_psi"><Real unit="1/s" start="0.05"/></ScalarVariable>
+    <ScalarVariable name="c_max" valueReference="77" causality="parameter" variability="fixed" initial="exact" description="Upper projection bound of c_z and c_psi"><Real unit="1/s" start="10"/></ScalarVariable>
+    <ScalarVariable name="eps_min" valueReference="78" causality="parameter" variability="fixed" initial="exact" description="Lower projection bound of eps_z and eps_psi (in their own units)"><Real unit="1" start="0"/></ScalarVariable>
+    <ScalarVariable name="eps_max" valueReference="79" causality="parameter" variability="fixed" initial="exact" description="Upper projection bound of eps_z and eps_psi (in their own units)"><Real unit="1" start="10"/></ScalarVariable>
+    <ScalarVariable name="thrust_floor" valueReference="80" causality="parameter" variability="fixed" initial="exact" description="Floor of U1 in Eq 10's denominators, as a fraction of m g (in (0, 1])"><Real unit="1" start="0.5"/></ScalarVariable>
+  </ModelVariables>
+
+  <ModelStructure>
+    <Outputs>
+      <Unknown name="U1" dependencies="@inputs"/>
+      <Unknown name="U2" dependencies="@inputs"/>
+      <Unknown name="U3" dependencies="@inputs"/>
+      <Unknown name="U4" dependencies="@inputs"/>
+      <Unknown name="s_z" dependencies="@inputs"/>
+      <Unknown name="s_phi" dependencies="@inputs"/>
+      <Unknown name="s_theta" dependencies="@inputs"/>
+      <Unknown name="s_psi" dependencies="@inputs"/>
+      <Unknown name="c_z" dependencies=""/>
+      <Unknown name="eps_z" dependencies=""/>
+      <Unknown name="c_psi" dependencies=""/>
+      <Unknown name="eps_psi" dependencies=""/>
+      <Unknown name="alpha_z" dependencies=""/>
+      <Unknown name="alpha_psi" dependencies=""/>
+      <Unknown name="phi_d" dependencies="@inputs"/>
+      <Unknown name="theta_d" dependencies="@inputs"/>
+    </Outputs>
+  </ModelStructure>
+</fmiModelDescription>

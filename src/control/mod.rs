@@ -1,0 +1,423 @@
+//! Sliding-mode controller with online BP tuning (SPEC §3–§6).
+//!
+//! - [`config`]: [`Method`], [`ControllerConfig`] (Tables 1–2, SPEC §5 defaults) and validation.
+//! - [`desired`]: desired roll/pitch of Eq 6–7 with exact derivatives (second-order duals).
+//! - [`law`]: the control law of SPEC §4 ([`control_law`]).
+//! - [`tuning`]: the online tuning of SPEC §5 ([`TunerState`]).
+//! - [`Controller`]: config + tuner as a sampled-data controller (SPEC §6): [`Controller::output`]
+//!   is the direct-feedthrough output U_k for the current inputs, [`Controller::step`] runs the
+//!   tuning on that sample (G_k → G_{k+1}).
+//!
+//! No per-sample path allocates.
+#![forbid(unsafe_code)]
+
+pub mod config;
+pub mod desired;
+pub mod law;
+pub mod tuning;
+
+pub use config::{ControllerConfig, Method, NominalParams, SmcParams, TuningParams};
+pub use desired::{desired_angles, DesiredAngles, Jet2};
+pub use law::{control_law, ControlOutput};
+pub use tuning::{gradients, Gains, TunerState, TuningSample, N_STATE_F64};
+
+use crate::dynamics::State;
+use crate::trajectory::Reference;
+
+/// Why the controller could not produce an output or a tuning step.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ControlError {
+    /// The configuration failed [`ControllerConfig::validate`].
+    InvalidConfig(String),
+    /// A serialized state could not be restored.
+    InvalidState(String),
+    /// A measured or reference input is NaN or infinite.
+    NonFiniteInput { name: &'static str, value: f64 },
+    /// The measured tilt makes cos φ cos θ ≤ 1e-9 (U1 = m(…)/(cosθ cosφ) undefined).
+    Tilt { phi: f64, theta: f64, cos_product: f64 },
+    /// |cos ψ| ≤ 1e-9: c1, c2, c5, c6 divide by cos ψ.
+    YawCos { psi: f64, cos_psi: f64 },
+    /// |z̈_d + g| too small for the desired angles of Eq 6–7.
+    DesiredAngleDenominator { z_ddot_d: f64, g: f64 },
+    /// An output would be NaN or infinite.
+    NonFiniteOutput { name: &'static str, value: f64 },
+    /// A tuned gain would become NaN or infinite.
+    NonFiniteTuning { channel: &'static str, gain: &'static str, value: f64 },
+}
+
+impl std::fmt::Display for ControlError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ControlError::InvalidConfig(m) => write!(f, "invalid controller configuration: {m}"),
+            ControlError::InvalidState(m) => write!(f, "invalid controller state: {m}"),
+            ControlError::NonFiniteInput { name, value } => {
+                write!(f, "controller input {name} = {value} is not finite")
+            }
+            ControlError::Tilt { phi, theta, cos_product } => write!(
+                f,
+                "measured tilt phi = {phi} rad, theta = {theta} rad gives cos(phi)cos(theta) = \
+                 {cos_product} <= 1e-9: thrust U1 = m(...)/(cos(theta)cos(phi)) is undefined"
+            ),
+            ControlError::YawCos { psi, cos_psi } => write!(
+                f,
+                "measured yaw psi = {psi} rad gives |cos(psi)| = {} <= 1e-9: the x/y \
+                 coefficients c1, c2, c5, c6 divide by cos(psi)",
+                cos_psi.abs()
+            ),
+            ControlError::DesiredAngleDenominator { z_ddot_d, g } => write!(
+                f,
+                "desired angles (Eq 6-7) undefined: z_d_ddot + g = {z_ddot_d} + {g} = {} is ~0",
+                z_ddot_d + g
+            ),
+            ControlError::NonFiniteOutput { name, value } => {
+                write!(f, "controller output {name} would be {value} (not finite)")
+            }
+            ControlError::NonFiniteTuning { channel, gain, value } => write!(
+                f,
+                "tuning of the {channel} channel: gain {gain} would become {value} (not finite)"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for ControlError {}
+
+/// A sampled-data controller: configuration plus tuner state (SPEC §6).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Controller {
+    config: ControllerConfig,
+    tuner: TunerState,
+}
+
+impl Controller {
+    /// Number of f64 values of [`Controller::to_f64s`].
+    pub const N_STATE_F64: usize = tuning::N_STATE_F64;
+
+    /// Validate `config` and start the tuner at the start gains.
+    pub fn new(config: ControllerConfig) -> Result<Self, ControlError> {
+        config.validate().map_err(ControlError::InvalidConfig)?;
+        Ok(Controller { config, tuner: TunerState::new(&config) })
+    }
+
+    pub fn config(&self) -> &ControllerConfig {
+        &self.config
+    }
+
+    pub fn tuner(&self) -> &TunerState {
+        &self.tuner
+    }
+
+    /// Back to the start gains (as after [`Controller::new`]).
+    pub fn reset(&mut self) {
+        self.tuner = TunerState::new(&self.config);
+    }
+
+    /// The gains G_k that produce the current output.
+    pub fn gains(&self) -> Gains {
+        self.tuner.gains()
+    }
+
+    /// Current learning rates (α_z, α_ψ).
+    pub fn alphas(&self) -> (f64, f64) {
+        (self.tuner.alpha_z, self.tuner.alpha_psi)
+    }
+
+    /// Outputs U_k and diagnostics for the current inputs (direct feedthrough, SPEC §6 item 2).
+    /// Pure: does not change the controller.
+    pub fn output(
+        &self,
+        reference: &Reference,
+        state: &State,
+    ) -> Result<ControlOutput, ControlError> {
+        control_law(&self.config, &self.tuner, reference, state)
+    }
+
+    /// Run the tuning of SPEC §5 on the sample (reference, state) at t_k (SPEC §6 item 4):
+    /// G_k → G_{k+1}. On error the controller is unchanged.
+    pub fn step(&mut self, reference: &Reference, state: &State) -> Result<(), ControlError> {
+        let out = self.output(reference, state)?;
+        self.tuner.step(&self.config, &out.tuning_sample())
+    }
+
+    /// Serialize the internal state (bit-exact) into `out[..N_STATE_F64]`.
+    pub fn to_f64s(&self, out: &mut [f64]) -> Result<(), ControlError> {
+        self.tuner.to_f64s(out)
+    }
+
+    /// Restore a state written by [`Controller::to_f64s`]; the gains and learning rates must lie
+    /// within this configuration's bounds. On error the controller is unchanged.
+    pub fn set_from_f64s(&mut self, v: &[f64]) -> Result<(), ControlError> {
+        let t = TunerState::from_f64s(v)?;
+        t.check_bounds(&self.config)?;
+        self.tuner = t;
+        Ok(())
+    }
+
+    /// A controller with `config` and a restored state.
+    pub fn from_f64s(config: ControllerConfig, v: &[f64]) -> Result<Self, ControlError> {
+        let mut c = Controller::new(config)?;
+        c.set_from_f64s(v)?;
+        Ok(c)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::{advance, idx, PlantParams};
+    use crate::trajectory::{Trajectory, Waypoint};
+
+    fn at_rest(x: f64, y: f64, z: f64, psi: f64) -> (Reference, State) {
+        let r = Reference::hold(&Waypoint::new(0.0, x, y, z, psi));
+        let mut s = State::zeros();
+        s[idx::X] = x;
+        s[idx::Y] = y;
+        s[idx::Z] = z;
+        s[idx::PSI] = psi;
+        (r, s)
+    }
+
+    #[test]
+    fn hover_at_reference_gives_weight_and_zero_moments() {
+        for method in [Method::TwoSmc, Method::StandardBp, Method::ImprovedBp] {
+            let c = Controller::new(ControllerConfig::paper(method)).unwrap();
+            let (r, s) = at_rest(0.3, 0.6, 0.6, 0.5);
+            let o = c.output(&r, &s).unwrap();
+            let p = PlantParams::TABLE1;
+            assert!((o.u[0] - p.m_kg * p.g).abs() < 1e-12, "{:?}", o.u);
+            assert_eq!(&o.u[1..], &[0.0, 0.0, 0.0]);
+            assert_eq!((o.s_z, o.s_phi, o.s_theta, o.s_psi), (0.0, 0.0, 0.0, 0.0));
+            assert_eq!((o.phi_d, o.theta_d), (0.0, 0.0));
+        }
+    }
+
+    #[test]
+    fn hover_with_measured_tilt_gives_weight_over_cos_product() {
+        let c = Controller::new(ControllerConfig::default()).unwrap();
+        let (r, mut s) = at_rest(0.0, 0.0, 1.0, 0.0);
+        s[idx::PHI] = 0.2;
+        s[idx::THETA] = -0.3;
+        let o = c.output(&r, &s).unwrap();
+        let p = PlantParams::TABLE1;
+        let want = p.m_kg * p.g / (0.2f64.cos() * 0.3f64.cos());
+        assert!((o.u[0] - want).abs() < 1e-12, "{} vs {want}", o.u[0]);
+        assert!((o.b_z - p.m_kg / (0.2f64.cos() * 0.3f64.cos())).abs() < 1e-15);
+    }
+
+    #[test]
+    fn output_is_pure_and_step_changes_only_gains() {
+        let mut c = Controller::new(ControllerConfig::default()).unwrap();
+        let (r, mut s) = at_rest(0.0, 0.0, 1.0, 0.0);
+        s[idx::Z] = 0.5;
+        let o1 = c.output(&r, &s).unwrap();
+        let o2 = c.output(&r, &s).unwrap();
+        assert_eq!(o1, o2);
+        c.step(&r, &s).unwrap();
+        assert!(c.gains().c_z > o1.gains.c_z && c.gains().eps_z > o1.gains.eps_z);
+        let o3 = c.output(&r, &s).unwrap();
+        assert_eq!(o3.gains, c.gains());
+        assert!(o3.u[0] > o1.u[0], "larger gains push harder upwards");
+    }
+
+    #[test]
+    fn ninety_degree_tilt_is_an_error_not_nan() {
+        let c = Controller::new(ControllerConfig::default()).unwrap();
+        let (r, mut s) = at_rest(0.0, 0.0, 1.0, 0.0);
+        s[idx::THETA] = std::f64::consts::FRAC_PI_2;
+        let e = c.output(&r, &s).unwrap_err();
+        assert!(matches!(e, ControlError::Tilt { .. }), "{e}");
+        assert!(e.to_string().contains("theta = 1.57"), "{e}");
+        s[idx::THETA] = 0.0;
+        s[idx::PHI] = 3.0; // upside down
+        assert!(matches!(c.output(&r, &s), Err(ControlError::Tilt { .. })));
+        s[idx::PHI] = 0.0;
+        s[idx::PSI] = std::f64::consts::FRAC_PI_2;
+        let e = c.output(&r, &s).unwrap_err();
+        assert!(matches!(e, ControlError::YawCos { .. }), "{e}");
+        // and step refuses too, leaving the state untouched
+        let mut c2 = c;
+        assert!(c2.step(&r, &s).is_err());
+        assert_eq!(c2, c);
+    }
+
+    #[test]
+    fn non_finite_input_is_an_error_naming_it() {
+        let c = Controller::new(ControllerConfig::default()).unwrap();
+        let (mut r, mut s) = at_rest(0.0, 0.0, 1.0, 0.0);
+        s[idx::Y_DOT] = f64::NAN;
+        let e = c.output(&r, &s).unwrap_err();
+        assert_eq!(e.to_string(), "controller input y_dot = NaN is not finite");
+        s[idx::Y_DOT] = 0.0;
+        r.z[3] = f64::INFINITY;
+        assert!(c.output(&r, &s).unwrap_err().to_string().contains("z_d_dddot"));
+        // a huge but finite error overflows U1 -> error, not inf
+        let (r, mut s) = at_rest(0.0, 0.0, 0.0, 0.0);
+        s[idx::Z] = -1e308;
+        s[idx::Z_DOT] = -1.75e308;
+        assert!(matches!(c.output(&r, &s), Err(ControlError::NonFiniteOutput { .. })));
+    }
+
+    #[test]
+    fn invalid_config_is_refused_by_new() {
+        let mut cfg = ControllerConfig::default();
+        cfg.nominal.m_kg = -1.0;
+        let e = Controller::new(cfg).unwrap_err();
+        assert!(e.to_string().contains("m = -1"), "{e}");
+    }
+
+    #[test]
+    fn controller_state_save_and_restore_is_bit_exact() {
+        let mut c = Controller::new(ControllerConfig::default()).unwrap();
+        let tr = Trajectory::table3();
+        let mut s = State::zeros();
+        s[idx::Z] = -0.1;
+        for k in 0..200 {
+            c.step(&tr.update(k as f64 * 0.01), &s).unwrap();
+        }
+        let mut buf = [0.0; Controller::N_STATE_F64];
+        c.to_f64s(&mut buf).unwrap();
+        let c2 = Controller::from_f64s(*c.config(), &buf).unwrap();
+        assert_eq!(c2, c);
+        let r = tr.update(2.5);
+        assert_eq!(c2.output(&r, &s).unwrap(), c.output(&r, &s).unwrap());
+        let mut bad = buf;
+        bad[0] = 100.0; // c_z above c_max
+        let mut c3 = c;
+        assert!(c3.set_from_f64s(&bad).is_err());
+        assert_eq!(c3, c);
+    }
+
+    #[test]
+    fn desired_angles_are_zero_for_baselines_and_used_by_proposed() {
+        let tr = Trajectory::table3();
+        let r = tr.update(3.0);
+        let s = State::zeros();
+        for m in [Method::TwoSmc, Method::StandardBp] {
+            let o = Controller::new(ControllerConfig::paper(m)).unwrap().output(&r, &s).unwrap();
+            assert_eq!(o.desired, DesiredAngles::default());
+        }
+        let o = Controller::new(ControllerConfig::default()).unwrap().output(&r, &s).unwrap();
+        let d = desired_angles(&r, 9.8).unwrap();
+        assert_eq!(o.desired, d);
+        assert!(o.phi_d != 0.0 && o.theta_d != 0.0);
+    }
+
+    /// Sliding variables recomputed at x_{k+1} with the coefficients (gains c_z, c_ψ and
+    /// c1, c2, c5, c6) frozen at sample k, so that their difference quotient measures ṡ alone.
+    fn frozen_s(o: &ControlOutput, cfg: &ControllerConfig, r: &Reference, x: &State) -> [f64; 4] {
+        let d = if cfg.method.uses_desired_angles() {
+            desired_angles(r, cfg.nominal.g).unwrap()
+        } else {
+            DesiredAngles::default()
+        };
+        let [c1, c2, c5, c6] = o.c_xy;
+        let s_z = o.gains.c_z * (r.z[0] - x[idx::Z]) + (r.z[1] - x[idx::Z_DOT]);
+        let s_psi = o.gains.c_psi * (r.psi[0] - x[idx::PSI]) + (r.psi[1] - x[idx::PSI_DOT]);
+        let s_phi = c1 * (r.y[0] - x[idx::Y])
+            + c2 * (r.y[1] - x[idx::Y_DOT])
+            + SmcParams::TABLE2.c3 * (d.phi_d[0] - x[idx::PHI])
+            + SmcParams::TABLE2.c4 * (d.phi_d[1] - x[idx::PHI_DOT]);
+        let s_theta = c5 * (r.x[0] - x[idx::X])
+            + c6 * (r.x[1] - x[idx::X_DOT])
+            + SmcParams::TABLE2.c7 * (d.theta_d[0] - x[idx::THETA])
+            + SmcParams::TABLE2.c8 * (d.theta_d[1] - x[idx::THETA_DOT]);
+        [s_z, s_phi, s_theta, s_psi]
+    }
+
+    /// Closed loop on the nominal plant at sample period `h`, with the plant advanced in two
+    /// halves so that s is also known at t_k + h/2 (coefficients frozen at sample k).
+    /// For each of s_z, s_φ, s_θ, s_ψ returns, as maxima over the run:
+    /// - `r1` = |q − f(s_k)| with q = (s_{k+1} − s_k)/h and f = −ε tanh s − β s the reaching law;
+    /// - `bound` = max h·|s̈| with s̈ ≈ (s_{k+1} − 2 s_{k+½} + s_k)/(h/2)² (U held over the step);
+    /// - `r2` = |q − f(s_k) − (h/2) s̈|, the residual left after the first-order term.
+    ///
+    /// Taylor: q = ṡ(t_k) + (h/2) s̈ + O(h²) and ṡ(t_k) = f(s_k) exactly if the law inverts
+    /// the nominal plant, so r1 ≤ (h/2)|s̈| + O(h²) and r2 = O(h²).
+    fn reaching_law_residuals(method: Method, h: f64) -> [[f64; 4]; 3] {
+        let cfg = ControllerConfig::paper(method);
+        let mut ctl = Controller::new(cfg).unwrap();
+        let plant = PlantParams::TABLE1;
+        let tr = Trajectory::new(&[
+            Waypoint::ORIGIN,
+            Waypoint::new(2.0, 0.5, -0.4, 0.6, 0.4),
+            Waypoint::new(4.0, 0.2, 0.3, 0.2, -0.3),
+        ])
+        .unwrap();
+        let mut x = State::zeros();
+        x[idx::X] = 0.05;
+        x[idx::Y] = -0.04;
+        x[idx::Z] = -0.2;
+        x[idx::PHI] = 0.03;
+        x[idx::THETA] = -0.02;
+        x[idx::PSI] = 0.1;
+        x[idx::Z_DOT] = 0.1;
+        let n = (5.0 / h).round() as usize;
+        let mut r1 = [0.0f64; 4];
+        let mut r2 = [0.0f64; 4];
+        let mut bound = [0.0f64; 4];
+        let sp = cfg.smc;
+        for k in 0..n {
+            let t = k as f64 * h;
+            let r = tr.update(t);
+            let o = ctl.output(&r, &x).unwrap();
+            let g = o.gains;
+            let s = [o.s_z, o.s_phi, o.s_theta, o.s_psi];
+            let eps = [g.eps_z, sp.eps_phi, sp.eps_theta, g.eps_psi];
+            let beta = [sp.beta_z, sp.beta_phi, sp.beta_theta, sp.beta_psi];
+            ctl.step(&r, &x).unwrap();
+            advance(&plant, &mut x, &o.u, t, h / 2.0, 1e-3).unwrap();
+            let s_half = frozen_s(&o, &cfg, &tr.update(t + h / 2.0), &x);
+            advance(&plant, &mut x, &o.u, t + h / 2.0, h / 2.0, 1e-3).unwrap();
+            let s_next = frozen_s(&o, &cfg, &tr.update(t + h), &x);
+            for i in 0..4 {
+                let law = -eps[i] * s[i].tanh() - beta[i] * s[i];
+                let q = (s_next[i] - s[i]) / h;
+                let sdd = (s_next[i] - 2.0 * s_half[i] + s[i]) / (h * h / 4.0);
+                r1[i] = r1[i].max((q - law).abs());
+                r2[i] = r2[i].max((q - law - 0.5 * h * sdd).abs());
+                bound[i] = bound[i].max(h * sdd.abs());
+            }
+        }
+        [r1, bound, r2]
+    }
+
+    #[test]
+    fn sliding_variables_obey_reaching_law_on_nominal_plant() {
+        let names = ["s_z", "s_phi", "s_theta", "s_psi"];
+        for method in [Method::TwoSmc, Method::ImprovedBp] {
+            let h = 1e-3;
+            let [r1, bound, r2] = reaching_law_residuals(method, h);
+            let [r1h, boundh, r2h] = reaching_law_residuals(method, h / 2.0);
+            for i in 0..4 {
+                let tag = format!("{method:?} {}", names[i]);
+                // within the discretisation error (h/2)|s̈| of a held input (bound uses h|s̈|)
+                assert!(
+                    r1[i] <= bound[i],
+                    "{tag}: |ds/dt − law| = {} > h|s̈| = {}",
+                    r1[i],
+                    bound[i]
+                );
+                assert!(r1h[i] <= boundh[i], "{tag} (h/2): {} > {}", r1h[i], boundh[i]);
+                // ... and entirely the held-input term: what remains is second order
+                assert!(r2[i] < 0.05 * r1[i], "{tag}: r2 = {} vs r1 = {}", r2[i], r1[i]);
+                assert!(r2h[i] < 0.05 * r1h[i], "{tag} (h/2): r2 = {} vs r1 = {}", r2h[i], r1h[i]);
+                if method != Method::TwoSmc {
+                    // tuning once per sample makes the closed-loop path itself depend on h,
+                    // so the convergence orders are only checked with fixed gains
+                    continue;
+                }
+                // the residual is first order in h ...
+                let order1 = r1[i] / r1h[i];
+                assert!(
+                    (1.7..2.3).contains(&order1),
+                    "{tag}: r1 ratio {order1} ({} / {})",
+                    r1[i],
+                    r1h[i]
+                );
+                // ... and the remainder second order
+                let order2 = r2[i] / r2h[i];
+                assert!(order2 > 3.0, "{tag}: r2 ratio {order2} ({} / {})", r2[i], r2h[i]);
+            }
+        }
+    }
+}

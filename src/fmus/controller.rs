@@ -1,0 +1,173 @@
+//! SmcBpController FMU: [`crate::control::Controller`] behind the generated variable table of
+//! `modelDescription/SmcBpController.xml`.
+//!
+//! Sampled data (SPEC §6): the outputs are a direct function of the current inputs and the tuner
+//! state, computed when read; `fmi2DoStep` runs the tuning on the sample at the step's start.
+#![forbid(unsafe_code)]
+
+use crate::control::{Controller, ControllerConfig, Method, NominalParams, SmcParams, TuningParams};
+use crate::dynamics::State;
+use crate::model::generated::smc_bp_controller::Vars;
+use crate::model::{require_positive, Model, VarInfo};
+use crate::trajectory::Reference;
+
+#[derive(Clone, Debug)]
+pub struct SmcBpControllerFmu {
+    pub controller: Controller,
+}
+
+/// The controller configuration described by the parameter values.
+pub fn config_of(v: &Vars) -> Result<ControllerConfig, String> {
+    let method = Method::from_i32(v.method).ok_or_else(|| format!("method = {} is not 1, 2 or 3", v.method))?;
+    Ok(ControllerConfig {
+        method,
+        nominal: NominalParams { m_kg: v.m, l_m: v.l, ix: v.Ix, iy: v.Iy, iz: v.Iz, g: v.g, d: v.d },
+        smc: SmcParams {
+            beta_z: v.beta_z,
+            beta_psi: v.beta_psi,
+            beta_phi: v.beta_phi,
+            beta_theta: v.beta_theta,
+            eps_phi: v.eps_phi,
+            eps_theta: v.eps_theta,
+            c_z0: v.c_z0,
+            eps_z0: v.eps_z0,
+            c_psi0: v.c_psi0,
+            eps_psi0: v.eps_psi0,
+            c3: v.c3,
+            c4: v.c4,
+            c7: v.c7,
+            c8: v.c8,
+            k_pos: v.k_pos,
+            k_vel: v.k_vel,
+        },
+        tuning: TuningParams {
+            alpha_z0: v.alpha_z0,
+            alpha_psi0: v.alpha_psi0,
+            k_inc: v.k_inc,
+            k_dec: v.k_dec,
+            alpha_max: v.alpha_max,
+            eta: v.eta,
+            c_min: v.c_min,
+            c_max: v.c_max,
+            eps_min: v.eps_min,
+            eps_max: v.eps_max,
+        },
+        thrust_floor: v.thrust_floor,
+    })
+}
+
+/// The controller's inputs: (reference, measured state).
+#[inline]
+pub fn inputs_of(v: &Vars) -> (Reference, State) {
+    let r = Reference {
+        x: [v.x_d, v.x_d_dot, v.x_d_ddot, v.x_d_dddot, v.x_d_ddddot],
+        y: [v.y_d, v.y_d_dot, v.y_d_ddot, v.y_d_dddot, v.y_d_ddddot],
+        z: [v.z_d, v.z_d_dot, v.z_d_ddot, v.z_d_dddot, v.z_d_ddddot],
+        psi: [v.psi_d, v.psi_d_dot, v.psi_d_ddot],
+    };
+    let x = State::from_column_slice(&[
+        v.x, v.y, v.z, v.phi, v.theta, v.psi, v.x_dot, v.y_dot, v.z_dot, v.phi_dot, v.theta_dot, v.psi_dot,
+    ]);
+    (r, x)
+}
+
+fn in_range(info: &VarInfo, value: f64, ok: bool, what: &str) -> Result<(), String> {
+    if ok {
+        Ok(())
+    } else {
+        Err(format!("{} = {value} is invalid: it must be {what} ({})", info.name, info.description))
+    }
+}
+
+impl Model for SmcBpControllerFmu {
+    type Vars = Vars;
+
+    fn check_real(info: &VarInfo, v: f64) -> Result<(), String> {
+        match info.name {
+            "m" | "l" | "Ix" | "Iy" | "Iz" | "g" | "d" | "c4" | "c8" | "alpha_z0" | "alpha_psi0" => require_positive(info, v),
+            "beta_z" | "beta_psi" | "beta_phi" | "beta_theta" | "eps_phi" | "eps_theta" => in_range(info, v, v >= 0.0, ">= 0"),
+            "eta" => in_range(info, v, (0.0..1.0).contains(&v), "in [0, 1)"),
+            "k_dec" => in_range(info, v, v > 0.0 && v < 1.0, "in (0, 1)"),
+            "k_inc" => in_range(info, v, v >= 1.0, ">= 1"),
+            "alpha_max" => in_range(info, v, v >= 1.0, ">= 1"),
+            "thrust_floor" => in_range(info, v, v > 0.0 && v <= 1.0, "in (0, 1]"),
+            _ => Ok(()),
+        }
+    }
+
+    fn configure(v: &Vars) -> Result<Self, String> {
+        let config = config_of(v)?;
+        let controller = Controller::new(config).map_err(|e| e.to_string())?;
+        Ok(SmcBpControllerFmu { controller })
+    }
+
+    fn compute_outputs(&self, v: &mut Vars, _time_s: f64) -> Result<(), String> {
+        let (r, x) = inputs_of(v);
+        let o = self.controller.output(&r, &x).map_err(|e| e.to_string())?;
+        [v.U1, v.U2, v.U3, v.U4] = o.u;
+        v.s_z = o.s_z;
+        v.s_phi = o.s_phi;
+        v.s_theta = o.s_theta;
+        v.s_psi = o.s_psi;
+        v.c_z = o.gains.c_z;
+        v.eps_z = o.gains.eps_z;
+        v.c_psi = o.gains.c_psi;
+        v.eps_psi = o.gains.eps_psi;
+        v.alpha_z = o.alpha_z;
+        v.alpha_psi = o.alpha_psi;
+        v.phi_d = o.phi_d;
+        v.theta_d = o.theta_d;
+        Ok(())
+    }
+
+    fn do_step(&mut self, v: &mut Vars, _t_s: f64, _h_s: f64) -> Result<(), String> {
+        let (r, x) = inputs_of(v);
+        self.controller.step(&r, &x).map_err(|e| e.to_string())
+    }
+
+    const N_INTERNAL: usize = Controller::N_STATE_F64;
+
+    fn save(&self, out: &mut Vec<f64>) {
+        let mut buf = [0.0; Controller::N_STATE_F64];
+        // The buffer has exactly N_STATE_F64 slots, so this cannot fail.
+        let _ = self.controller.to_f64s(&mut buf);
+        out.extend_from_slice(&buf);
+    }
+
+    fn load(&mut self, values: &[f64]) -> Result<(), String> {
+        self.controller.set_from_f64s(values).map_err(|e| e.to_string())
+    }
+}
+
+/// Equations for the FMU's documentation page.
+pub const DOC_HTML: &str = r#"
+<p>Inputs: the measured plant state (x, y, z, &phi;, &theta;, &psi; and their rates) and the reference
+(x_d, y_d, z_d with four derivatives, &psi;_d with two). Outputs U1..U4 and the diagnostics are a direct
+function of the current inputs and the tuner state (direct feedthrough: read them right after setting
+the inputs); fmi2DoStep runs the online tuning on the sample at the step's start.</p>
+<pre>
+Desired angles (method 3 only; Eq 6-7; exact derivatives from jerk and snap):
+  &theta;_d = atan((x_d'' cos&psi;_d + y_d'' sin&psi;_d)/(z_d'' + g))
+  &phi;_d = atan(cos&theta;_d (x_d'' sin&psi;_d &minus; y_d'' cos&psi;_d)/(z_d'' + g))
+Control law (Eq 8-11, corrected), errors e = desired &minus; measured:
+  s_z = c_z e_z + e_z'
+  U1  = m (c_z e_z' + z_d'' + g + &epsilon;_z tanh s_z + &beta;_z s_z)/(cos&theta; cos&phi;)
+  s_&psi; = c_&psi; e_&psi; + e_&psi;'
+  U4  = (Iz/d)(c_&psi; e_&psi;' + &psi;_d'' &minus; (Ix&minus;Iy)/Iz &phi;'&theta;' + &epsilon;_&psi; tanh s_&psi; + &beta;_&psi; s_&psi;)
+  T = max(U1, thrust_floor m g);  c1 = &minus;k_pos m/(T cos&psi;), c2 = &minus;k_vel m/(T cos&psi;),
+  c5 = k_pos m/(T cos&phi; cos&psi;), c6 = k_vel m/(T cos&phi; cos&psi;)
+  s_&phi; = c1 e_y + c2 e_y' + c3 e_&phi; + c4 e_&phi;'
+  U2  = Ix/(l c4) [c1 e_y' + c2 (y_d'' &minus; y&#770;'') + c3 e_&phi;' + c4 &phi;_d'' &minus; c4 (Iy&minus;Iz)/Ix &theta;'&psi;' + &epsilon;_&phi; tanh s_&phi; + &beta;_&phi; s_&phi;]
+  s_&theta; = c5 e_x + c6 e_x' + c7 e_&theta; + c8 e_&theta;'
+  U3  = Iy/(l c8) [c5 e_x' + c6 (x_d'' &minus; x&#770;'') + c7 e_&theta;' + c8 &theta;_d'' &minus; c8 (Iz&minus;Ix)/Iy &phi;'&psi;' + &epsilon;_&theta; tanh s_&theta; + &beta;_&theta; s_&theta;]
+  with x&#770;'', y&#770;'' the accelerations the model predicts for the measured attitude and U1.
+Online tuning of (c_z, &epsilon;_z) and (c_&psi;, &epsilon;_&psi;), E = e&sup2;/2, b_z = m/(cos&theta; cos&phi;), b_&psi; = Iz/d:
+  g_&epsilon; = &minus;e b tanh s,   g_c = &minus;e&sup2; b (&epsilon; sech&sup2; s + &beta;)
+  method 1 (two_smc): no tuning.  method 2 (standard_bp): &theta; &larr; &Pi;(&theta; &minus; &alpha;0 g).
+  method 3 (improved_bp): &alpha;_k = clip(&alpha;_(k&minus;1)&middot;(k_inc if E_k &le; E_(k&minus;1) else k_dec), &alpha;0, alpha_max &alpha;0);
+     &Delta;' = &eta; &Delta;_k &minus; &alpha;_k (1 &minus; &eta;) g;  &theta; &larr; &Pi;(&theta; + &Delta;');  &Delta;_(k+1) = applied step.
+  &Pi; projects c to [c_min, c_max] and &epsilon; to [eps_min, eps_max].
+</pre>
+<p>A measured tilt with cos&phi; cos&theta; &le; 10<sup>&minus;9</sup> (at or beyond &plusmn;90&deg;), or any
+non-finite result, is refused with fmi2Error and a message; no NaN or infinite output is ever produced.</p>
+"#;

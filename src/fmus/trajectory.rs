@@ -1,0 +1,83 @@
+//! ReferenceTrajectory FMU: [`crate::trajectory::Trajectory`] behind the generated variable
+//! table of `modelDescription/ReferenceTrajectory.xml`.
+#![forbid(unsafe_code)]
+
+use crate::model::generated::reference_trajectory::Vars;
+use crate::model::{Model, VarInfo};
+use crate::trajectory::{Trajectory, Waypoint, MAX_WAYPOINTS};
+
+/// The configured trajectory (fixed after initialization; it has no internal state).
+#[derive(Clone, Debug)]
+pub struct ReferenceTrajectoryFmu {
+    pub trajectory: Trajectory,
+}
+
+/// The waypoint slots of the variable table, in order.
+pub fn waypoints_of(v: &Vars) -> [Waypoint; MAX_WAYPOINTS] {
+    [
+        Waypoint::new(v.wp0_t, v.wp0_x, v.wp0_y, v.wp0_z, v.wp0_psi),
+        Waypoint::new(v.wp1_t, v.wp1_x, v.wp1_y, v.wp1_z, v.wp1_psi),
+        Waypoint::new(v.wp2_t, v.wp2_x, v.wp2_y, v.wp2_z, v.wp2_psi),
+        Waypoint::new(v.wp3_t, v.wp3_x, v.wp3_y, v.wp3_z, v.wp3_psi),
+        Waypoint::new(v.wp4_t, v.wp4_x, v.wp4_y, v.wp4_z, v.wp4_psi),
+        Waypoint::new(v.wp5_t, v.wp5_x, v.wp5_y, v.wp5_z, v.wp5_psi),
+        Waypoint::new(v.wp6_t, v.wp6_x, v.wp6_y, v.wp6_z, v.wp6_psi),
+        Waypoint::new(v.wp7_t, v.wp7_x, v.wp7_y, v.wp7_z, v.wp7_psi),
+        Waypoint::new(v.wp8_t, v.wp8_x, v.wp8_y, v.wp8_z, v.wp8_psi),
+        Waypoint::new(v.wp9_t, v.wp9_x, v.wp9_y, v.wp9_z, v.wp9_psi),
+    ]
+}
+
+impl Model for ReferenceTrajectoryFmu {
+    type Vars = Vars;
+
+    fn check_integer(info: &VarInfo, value: i32) -> Result<(), String> {
+        if info.name == "n_waypoints" && !(1..=MAX_WAYPOINTS as i32).contains(&value) {
+            return Err(format!("n_waypoints = {value} is invalid: it must be between 1 and {MAX_WAYPOINTS}"));
+        }
+        Ok(())
+    }
+
+    /// Cross-parameter checks (waypoint times strictly increasing) happen here, at
+    /// initialization, because a host sets the waypoints one by one.
+    fn configure(v: &Vars) -> Result<Self, String> {
+        let all = waypoints_of(v);
+        let n = usize::try_from(v.n_waypoints).unwrap_or(0);
+        if n == 0 || n > MAX_WAYPOINTS {
+            return Err(format!("n_waypoints = {} is invalid: it must be between 1 and {MAX_WAYPOINTS}", v.n_waypoints));
+        }
+        let trajectory = Trajectory::new(&all[..n]).map_err(|e| format!("invalid waypoints: {e}"))?;
+        Ok(ReferenceTrajectoryFmu { trajectory })
+    }
+
+    fn compute_outputs(&self, v: &mut Vars, time_s: f64) -> Result<(), String> {
+        let r = self.trajectory.update(time_s);
+        if !r.is_finite() {
+            return Err(format!("the reference at t = {time_s} s is not finite"));
+        }
+        [v.x_d, v.x_d_dot, v.x_d_ddot, v.x_d_dddot, v.x_d_ddddot] = r.x;
+        [v.y_d, v.y_d_dot, v.y_d_ddot, v.y_d_dddot, v.y_d_ddddot] = r.y;
+        [v.z_d, v.z_d_dot, v.z_d_ddot, v.z_d_dddot, v.z_d_ddddot] = r.z;
+        [v.psi_d, v.psi_d_dot, v.psi_d_ddot] = r.psi;
+        Ok(())
+    }
+
+    fn do_step(&mut self, _v: &mut Vars, _t_s: f64, _h_s: f64) -> Result<(), String> {
+        // Outputs are a function of time only; the layer recomputes them at the new time.
+        Ok(())
+    }
+}
+
+/// Equations for the FMU's documentation page.
+pub const DOC_HTML: &str = r#"
+<p>Waypoint i (i = 0..n_waypoints&minus;1; waypoint 0 is the start) is reached at time wp<i>i</i>_t.
+Between waypoints a (time t0) and b (time t1), with T = t1 &minus; t0 and &tau; = (t &minus; t0)/T:</p>
+<pre>
+p(t) = a + (b &minus; a)&middot;s(&tau;),   s(&tau;) = 126&tau;^5 &minus; 420&tau;^6 + 540&tau;^7 &minus; 315&tau;^8 + 70&tau;^9
+</pre>
+<p>s has zero velocity, acceleration, jerk and snap at both ends (rest to rest). Outputs are the
+position and its first four derivatives for x, y, z (analytic) and the yaw with two derivatives.
+Before the first and after the last waypoint the pose is held with zero derivatives. Defaults are the
+paper's Table 3 (waypoints every 10 s). Waypoint times that are not strictly increasing are refused
+with fmi2Error at initialization.</p>
+"#;

@@ -1,0 +1,4 @@
+//! Reports of recorded runs: SVG figures.
+#![forbid(unsafe_code)]
+
+pub mod svg;
