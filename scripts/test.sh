@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# The whole test suite, from a fresh clone:
+#   setup (libclang, .venv) -> cargo build --release -> package the FMUs -> cargo test --release
+#   -> pytest tests/python (fmpy, fmutool checks on the packaged FMUs).
+# Exits non-zero on the first failure.
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+
+SUITE_START=$SECONDS
+SECTION_START=$SECONDS
+CURRENT=""
+
+section() {
+    finish_section
+    CURRENT="$*"
+    SECTION_START=$SECONDS
+    printf '\n===== %s =====\n' "$CURRENT"
+}
+
+finish_section() {
+    if [ -n "$CURRENT" ]; then
+        printf -- '----- %s: done in %ds\n' "$CURRENT" $((SECONDS - SECTION_START))
+    fi
+    CURRENT=""
+}
+
+on_exit() {
+    local rc=$?
+    if [ "$rc" -ne 0 ]; then
+        printf '\n===== FAILED%s (exit %d) after %ds =====\n' "${CURRENT:+: $CURRENT}" "$rc" $((SECONDS - SUITE_START)) >&2
+    fi
+}
+trap on_exit EXIT
+
+section "setup (scripts/setup.sh)"
+bash scripts/setup.sh
+
+section "cargo build --release"
+cargo build --release
+
+section "package FMUs (cargo run --release -- package)"
+cargo run --release -- package
+
+section "Rust tests (cargo test --release)"
+cargo test --release
+
+section "Python tests (pytest tests/python)"
+set +e
+.venv/bin/python -m pytest tests/python -q
+rc=$?
+set -e
+case "$rc" in
+    0) ;;
+    5) echo "pytest collected no tests: that is a failure" >&2; exit 1 ;;
+    *) exit "$rc" ;;
+esac
+
+finish_section
+printf '\n===== ALL TESTS PASSED in %ds =====\n' $((SECONDS - SUITE_START))
