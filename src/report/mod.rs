@@ -1,4 +1,5 @@
-//! Reports of recorded runs: SVG figures.
+//! Reports of recorded runs: the paper's metrics table and SVG figures.
 #![forbid(unsafe_code)]
 
+pub mod paper;
 pub mod svg;
