@@ -6,6 +6,8 @@
 #   - .venv/ in the repository with the exact pins of requirements-test.txt (fmpy, pytest,
 #     numpy, fmu-manipulation-toolbox, pythonfmu, libcosimpy and their dependencies).
 #
+# Usage: scripts/setup.sh [--rust-only]   (--rust-only: skip the Python virtual environment)
+#
 # Environment:
 #   PYTHON   the interpreter to create .venv from (default: python3; needs >= 3.11)
 set -euo pipefail
@@ -60,6 +62,10 @@ fi
 
 # --- Rust toolchain -----------------------------------------------------------------------------
 command -v cargo >/dev/null 2>&1 || die "cargo not found: install the Rust toolchain (rustup)"
+
+if [ "${1:-}" = "--rust-only" ]; then
+    exit 0
+fi
 
 # --- Python virtual environment -----------------------------------------------------------------
 command -v "$PYTHON" >/dev/null 2>&1 || die "$PYTHON not found"

@@ -328,6 +328,8 @@ const END: &[u8; 4] = b"END1";
 pub struct Instance<M: Model> {
     logger: Logger,
     logging_on: bool,
+    /// Bit i set: `LOG_CATEGORIES[i]` is enabled for debug logging.
+    categories_on: u64,
     state: FmiState,
     vars: M::Vars,
     model: Option<M>,
@@ -344,6 +346,7 @@ impl<M: Model> Instance<M> {
         Instance {
             logger,
             logging_on,
+            categories_on: u64::MAX,
             state: FmiState::Instantiated,
             vars: M::Vars::default(),
             model: None,
@@ -364,8 +367,15 @@ impl<M: Model> Instance<M> {
         Status::Error
     }
 
+    fn category_on(&self, category: &str) -> bool {
+        match M::Vars::LOG_CATEGORIES.iter().position(|c| *c == category) {
+            Some(i) => self.categories_on & (1u64 << i.min(63)) != 0,
+            None => false,
+        }
+    }
+
     fn debug(&self, msg: impl FnOnce() -> String) {
-        if self.logging_on {
+        if self.logging_on && self.category_on("logAll") {
             (self.logger)(Status::Ok, "logAll", &msg());
         }
     }
@@ -685,7 +695,8 @@ impl<M: Model> Component for Instance<M> {
             Status::Warning | Status::Discard => "logStatusWarning",
             _ => "logAll",
         };
-        if status >= Status::Warning || self.logging_on {
+        // Errors are always reported; anything else only with debug logging on for its category.
+        if status >= Status::Error || (self.logging_on && self.category_on(category)) {
             (self.logger)(status, category, msg);
         }
     }
@@ -704,6 +715,15 @@ impl<M: Model> Component for Instance<M> {
             }
         }
         self.logging_on = on;
+        // FMI 2.0 §2.1.5: no categories means all of them.
+        self.categories_on = if categories.is_empty() {
+            u64::MAX
+        } else {
+            categories.iter().fold(0u64, |m, c| {
+                let i = M::Vars::LOG_CATEGORIES.iter().position(|k| k == c).unwrap_or(63);
+                m | 1u64 << i.min(63)
+            })
+        };
         Status::Ok
     }
 
@@ -961,5 +981,61 @@ impl<M: Model> Component for Instance<M> {
 
     fn time(&self) -> f64 {
         self.clock.now()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fmus::plant::Plant;
+    use std::sync::{Arc, Mutex};
+
+    fn instance() -> (Instance<Plant>, Arc<Mutex<Vec<(Status, String, String)>>>) {
+        let log = Arc::new(Mutex::new(Vec::new()));
+        let sink = log.clone();
+        let logger: Logger = Box::new(move |s, c, m| sink.lock().unwrap().push((s, c.to_string(), m.to_string())));
+        (Instance::new(logger, false), log)
+    }
+
+    #[test]
+    fn debug_logging_honours_the_category_list() {
+        let (mut i, log) = instance();
+        assert_eq!(i.setup_experiment(None, 0.0, None), Status::Ok);
+        assert!(log.lock().unwrap().is_empty(), "debug logging is off by default");
+        assert_eq!(i.set_debug_logging(true, &["logStatusError"]), Status::Ok);
+        i.setup_experiment(None, 0.0, None);
+        assert!(log.lock().unwrap().is_empty(), "logAll was not enabled");
+        assert_eq!(i.set_debug_logging(true, &[]), Status::Ok);
+        i.setup_experiment(None, 0.0, None);
+        assert_eq!(log.lock().unwrap().len(), 1, "no categories means all categories");
+        assert_eq!(log.lock().unwrap()[0].1, "logAll");
+    }
+
+    #[test]
+    fn errors_are_logged_even_with_debug_logging_off() {
+        let (mut i, log) = instance();
+        assert_eq!(i.set_real(&[9999], &[1.0]), Status::Error);
+        let l = log.lock().unwrap();
+        assert_eq!(l.len(), 1);
+        assert_eq!(l[0].0, Status::Error);
+        assert!(l[0].2.contains("unknown value reference 9999"), "{}", l[0].2);
+    }
+
+    #[test]
+    fn unknown_category_is_refused() {
+        let (mut i, log) = instance();
+        assert_eq!(i.set_debug_logging(true, &["logNoSuch"]), Status::Error);
+        assert!(log.lock().unwrap()[0].2.contains("logNoSuch"));
+    }
+
+    #[test]
+    fn clock_counts_steps_without_drift() {
+        let mut c = Clock::new(0.0);
+        for _ in 0..1_000_000 {
+            c.advance(1e-3);
+        }
+        assert_eq!(c.now(), 1_000_000.0 * 1e-3);
+        c.advance(0.5);
+        assert_eq!(c.now(), 1000.5);
     }
 }
