@@ -31,8 +31,8 @@ DIAG = ["s_z", "s_phi", "s_theta", "s_psi", "c_z", "eps_z", "c_psi", "eps_psi",
 class Slave:
     """An FMU2Slave with value references looked up by name."""
 
-    def __init__(self, path, name):
-        self.md = read_model_description(path)
+    def __init__(self, path, name, validate=True):
+        self.md = read_model_description(path, validate=validate)
         self.dir = extract(path)
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.dir,
@@ -50,12 +50,17 @@ class Slave:
 
 
 def run(fmu_dir, method=3, h=1e-3, stop=60.0, plant_params=None, controller_params=None,
-        on_sample=None):
-    """Run the closed loop; call on_sample(t, row_dict) at every communication point."""
+        on_sample=None, plant_fmu=None, validate_plant=True):
+    """Run the closed loop; call on_sample(t, row_dict) at every communication point.
+
+    plant_fmu: another plant FMU with the same interface, instead of fmu_dir/QuadrotorPlant.fmu
+    (e.g. the pythonfmu plant of tests/python/test_foreign_plant.py); validate_plant=False loads
+    it without fmpy's model-description validation (pythonfmu FMUs lack InitialUnknowns).
+    """
     fmu_dir = Path(fmu_dir)
     traj = Slave(fmu_dir / "ReferenceTrajectory.fmu", "trajectory")
     ctrl = Slave(fmu_dir / "SmcBpController.fmu", "controller")
-    plant = Slave(fmu_dir / "QuadrotorPlant.fmu", "plant")
+    plant = Slave(plant_fmu or fmu_dir / "QuadrotorPlant.fmu", "plant", validate=validate_plant)
     try:
         ctrl.fmu.setInteger(ctrl.refs(["method"]), [method])
         for name, value in (plant_params or {}).items():
