@@ -46,3 +46,25 @@ fn run(args: &[String]) -> Result<(), String> {
         None => Err(format!("no command given\n{USAGE}")),
     }
 }
+
+/// Make sure `out_dir` holds a current `.fmu` for every model of the registry, packaging them
+/// all if any is missing or older than the shared library (or this executable, which carries
+/// the modelDescriptions). Returns the `.fmu` paths in registry order. For commands that run
+/// the packaged FMUs through the importer (`quadrotor_fmu_host`), e.g. `paper`.
+#[allow(dead_code)]
+fn ensure_packaged(out_dir: &std::path::Path) -> Result<Vec<PathBuf>, String> {
+    let modified = |p: &std::path::Path| std::fs::metadata(p).and_then(|m| m.modified());
+    let lib = quadrotor_fmu::package::library_beside_exe().map_err(|e| e.to_string())?;
+    let mut built = modified(&lib).map_err(|e| format!("{}: {e}", lib.display()))?;
+    if let Ok(t) = std::env::current_exe().and_then(|exe| modified(&exe)) {
+        built = built.max(t);
+    }
+    let paths: Vec<PathBuf> = quadrotor_fmu::fmus::REGISTRY
+        .iter()
+        .map(|k| out_dir.join(format!("{}.fmu", k.model_name)))
+        .collect();
+    if paths.iter().any(|p| modified(p).map_or(true, |t| t < built)) {
+        quadrotor_fmu::package::package_all(&lib, out_dir).map_err(|e| format!("packaging into {}: {e}", out_dir.display()))?;
+    }
+    Ok(paths)
+}

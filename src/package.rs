@@ -112,14 +112,19 @@ pub fn write_fmu(kind: &FmuKind, library: &[u8], out_dir: &Path) -> std::io::Res
     Ok(path)
 }
 
-/// The shared library built beside the running executable (`target/<profile>/`).
+/// The shared library built beside the running executable (`target/<profile>/`): the newest
+/// of `<dir>/deps/`, `<dir>/` and `<dir>/../`. The newest matters: `cargo run` rebuilds
+/// `target/<profile>/deps/libquadrotor_fmu.so` but does not refresh the copy in
+/// `target/<profile>/` (only `cargo build` does), so that copy can be stale.
 pub fn library_beside_exe() -> std::io::Result<PathBuf> {
     let exe = std::env::current_exe()?;
     let dir = exe.parent().ok_or_else(|| std::io::Error::other("executable has no folder"))?;
-    for cand in [dir.join("libquadrotor_fmu.so"), dir.join("../libquadrotor_fmu.so")] {
-        if cand.exists() {
-            return Ok(cand);
-        }
+    let newest = [dir.join("deps/libquadrotor_fmu.so"), dir.join("libquadrotor_fmu.so"), dir.join("../libquadrotor_fmu.so")]
+        .into_iter()
+        .filter_map(|p| std::fs::metadata(&p).and_then(|m| m.modified()).ok().map(|t| (t, p)))
+        .max_by_key(|(t, _)| *t);
+    if let Some((_, p)) = newest {
+        return Ok(p);
     }
     Err(std::io::Error::other(format!(
         "libquadrotor_fmu.so not found beside {} (build with `cargo build --release`)",
