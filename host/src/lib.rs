@@ -29,6 +29,7 @@
 pub mod cosim;
 pub mod error;
 pub mod fmu_log;
+pub mod paper;
 pub mod slave;
 
 pub use cosim::{steps_between, write_csv, CoSimulation, Recording, Stage};

@@ -9,7 +9,7 @@ use std::path::Path;
 use crate::control::Method;
 use crate::dynamics::idx;
 use crate::metrics::{
-    axis_points, high_frequency_rms, peak_abs, settling_time_after_arrival, total_variation_per_second, Axis,
+    axis_points, high_frequency_rms, moves, peak_abs, settling_time_after_arrival, total_variation_per_second, Axis,
     TrackingSummary,
 };
 use crate::report::svg::{render, Panel, Series, COLORS};
@@ -46,11 +46,18 @@ pub struct RunMetrics {
     pub peak: [f64; 4],
 }
 
-fn worst(v: &[Option<f64>]) -> Option<f64> {
+/// Worst 2 % settling time over the moves of one axis that leave time to settle (a move whose
+/// window closes at its arrival, because the next move starts there, is skipped); `None` if one
+/// of them never settles.
+fn worst_settling(t: &[f64], p: &[f64], points: &[(f64, f64)]) -> Option<f64> {
     let mut w: Option<f64> = Some(0.0);
-    for s in v {
+    for (mv, s) in moves(points).iter().zip(settling_time_after_arrival(t, p, points, 0.02)) {
+        let has_window = t.iter().any(|&tk| tk >= mv.t_arrive_s && tk < mv.t_window_end_s);
+        if !has_window {
+            continue;
+        }
         w = match (w, s) {
-            (Some(a), Some(b)) => Some(a.max(*b)),
+            (Some(a), Some(b)) => Some(a.max(b)),
             _ => None,
         };
     }
@@ -60,9 +67,8 @@ fn worst(v: &[Option<f64>]) -> Option<f64> {
 pub fn metrics_of(run: &Run) -> RunMetrics {
     let r = &run.rec;
     let tracking = TrackingSummary::from_recording(r, &run.waypoints);
-    let settle = [(Axis::X, idx::X), (Axis::Y, idx::Y), (Axis::Z, idx::Z)].map(|(a, i)| {
-        worst(&settling_time_after_arrival(&r.t, &r.state[i], &axis_points(&run.waypoints, a), 0.02))
-    });
+    let settle = [(Axis::X, idx::X), (Axis::Y, idx::Y), (Axis::Z, idx::Z)]
+        .map(|(a, i)| worst_settling(&r.t, &r.state[i], &axis_points(&run.waypoints, a)));
     let tv = [0, 1, 2, 3].map(|i| total_variation_per_second(&r.t, &r.u[i]));
     let hf = [0, 1, 2, 3].map(|i| if r.len() > 2 { high_frequency_rms(&r.u[i], run.h_s, 5.0) } else { 0.0 });
     let peak = [0, 1, 2, 3].map(|i| peak_abs(&r.u[i]));
