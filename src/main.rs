@@ -181,7 +181,7 @@ fn paper(args: &[String]) -> Result<(), String> {
         "metrics.md",
         format!(
             "# Paper scenario: measured metrics\n\nh = {h} s, 0 <= t <= {t_end} s, through the packaged FMUs \
-             (quadrotor-fmu paper). RMS over all samples; overshoot per move as defined in docs/metrics.md.\n\n{md}"
+             (quadrotor-fmu paper). RMS over all samples; metric definitions in docs/metrics.md.\n\n{md}"
         ),
     )?;
     for plant in &plants {

@@ -163,7 +163,7 @@ fn panel(s: &mut String, p: &Panel, ox: f64, oy: f64, pw: f64, ph: f64) {
         esc(&p.y_label)
     );
     for (k, c) in p.series.iter().enumerate() {
-        let pts = decimate(c.x, c.y, 2000);
+        let pts = decimate(c.x, c.y, 1000);
         let mut d = String::new();
         let mut pen = false;
         for (x, y) in pts {
