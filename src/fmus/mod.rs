@@ -1,6 +1,7 @@
 //! One adapter per FMU: its generated variable table <-> its model.
 #![forbid(unsafe_code)]
 
+pub mod closed_loop;
 pub mod controller;
 pub mod plant;
 pub mod trajectory;
@@ -43,6 +44,7 @@ pub static REGISTRY: &[FmuKind] = &[
     kind!(quadrotor_plant, plant::Plant, plant::DOC_HTML),
     kind!(smc_bp_controller, controller::SmcBpControllerFmu, controller::DOC_HTML),
     kind!(reference_trajectory, trajectory::ReferenceTrajectoryFmu, trajectory::DOC_HTML),
+    kind!(quadrotor_closed_loop, closed_loop::ClosedLoop, closed_loop::DOC_HTML),
 ];
 
 /// Look a model up by its GUID.

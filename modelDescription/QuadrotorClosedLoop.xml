@@ -1,0 +1,257 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!--
+  Source of the QuadrotorClosedLoop modelDescription. build.rs reads this file, checks it, derives the
+  Rust variable table from it, and writes the shipped modelDescription.xml with:
+    - guid="@GUID@" replaced by a GUID derived from this file's content;
+    - the <ModelStructure> rebuilt from the <Unknown name=... dependencies=...> entries below
+      (names instead of indices; "@inputs" means every input), plus a generated InitialUnknowns.
+  Value references are 0..N-1 in declaration order (the build fails otherwise).
+-->
+<fmiModelDescription
+  fmiVersion="2.0"
+  modelName="QuadrotorClosedLoop"
+  guid="@GUID@"
+  description="The whole paper loop in one FMU: reference trajectory, sliding mode controller with online BP tuning, and the quadrotor plant, sampled at an internal control period in the order of the three-FMU co-simulation (bit-identical to it); outputs the sample at each communication point and running tracking metrics"
+  generationTool="quadrotor-fmu"
+  variableNamingConvention="flat"
+  numberOfEventIndicators="0">
+
+  <CoSimulation
+    modelIdentifier="QuadrotorClosedLoop"
+    needsExecutionTool="false"
+    canHandleVariableCommunicationStepSize="true"
+    canInterpolateInputs="false"
+    maxOutputDerivativeOrder="0"
+    canRunAsynchronuously="false"
+    canBeInstantiatedOnlyOncePerProcess="false"
+    canNotUseMemoryManagementFunctions="true"
+    canGetAndSetFMUstate="true"
+    canSerializeFMUstate="true"
+    providesDirectionalDerivative="false"/>
+
+  <UnitDefinitions>
+    <Unit name="m"><BaseUnit m="1"/></Unit>
+    <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+    <Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>
+    <Unit name="rad"><BaseUnit rad="1"/></Unit>
+    <Unit name="rad/s"><BaseUnit rad="1" s="-1"/></Unit>
+    <Unit name="rad/s2"><BaseUnit rad="1" s="-2"/></Unit>
+    <Unit name="rad/s3"><BaseUnit rad="1" s="-3"/></Unit>
+    <Unit name="kg"><BaseUnit kg="1"/></Unit>
+    <Unit name="kg.m2"><BaseUnit kg="1" m="2"/></Unit>
+    <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>
+    <Unit name="s"><BaseUnit s="1"/></Unit>
+    <Unit name="1/s"><BaseUnit s="-1"/></Unit>
+    <Unit name="m2.s"><BaseUnit m="2" s="1"/></Unit>
+    <Unit name="1"><BaseUnit/></Unit>
+  </UnitDefinitions>
+
+  <TypeDefinitions>
+    <SimpleType name="Method">
+      <Enumeration>
+        <Item name="two_smc" value="1" description="2-SMC: fixed gains, zero desired roll and pitch"/>
+        <Item name="standard_bp" value="2" description="Standard BP network tuning (Eq 15), zero desired roll and pitch"/>
+        <Item name="improved_bp" value="3" description="Improved BP (variable learning rate and momentum, Eq 18-20) with decoupled desired roll and pitch (Eq 6-7)"/>
+      </Enumeration>
+    </SimpleType>
+  </TypeDefinitions>
+
+  <LogCategories>
+    <Category name="logStatusError" description="Errors: rejected calls and values, failed steps"/>
+    <Category name="logStatusWarning" description="Warnings"/>
+    <Category name="logAll" description="Every call (debug logging)"/>
+  </LogCategories>
+
+  <DefaultExperiment startTime="0" stopTime="60" stepSize="0.01"/>
+
+  <ModelVariables>
+    <!-- states of the true plant: outputs whose start values are the initial state (sample X_k at the communication point) -->
+    <ScalarVariable name="x" valueReference="0" causality="output" variability="continuous" initial="exact" description="Position x, inertial frame"><Real unit="m" start="0"/></ScalarVariable>
+    <ScalarVariable name="y" valueReference="1" causality="output" variability="continuous" initial="exact" description="Position y, inertial frame"><Real unit="m" start="0"/></ScalarVariable>
+    <ScalarVariable name="z" valueReference="2" causality="output" variability="continuous" initial="exact" description="Height z, inertial frame, up"><Real unit="m" start="0"/></ScalarVariable>
+    <ScalarVariable name="phi" valueReference="3" causality="output" variability="continuous" initial="exact" description="Roll angle"><Real unit="rad" start="0"/></ScalarVariable>
+    <ScalarVariable name="theta" valueReference="4" causality="output" variability="continuous" initial="exact" description="Pitch angle"><Real unit="rad" start="0"/></ScalarVariable>
+    <ScalarVariable name="psi" valueReference="5" causality="output" variability="continuous" initial="exact" description="Yaw angle"><Real unit="rad" start="0"/></ScalarVariable>
+    <ScalarVariable name="x_dot" valueReference="6" causality="output" variability="continuous" initial="exact" description="Velocity dx/dt"><Real unit="m/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="y_dot" valueReference="7" causality="output" variability="continuous" initial="exact" description="Velocity dy/dt"><Real unit="m/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="z_dot" valueReference="8" causality="output" variability="continuous" initial="exact" description="Velocity dz/dt"><Real unit="m/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="phi_dot" valueReference="9" causality="output" variability="continuous" initial="exact" description="Roll rate (Euler-angle rate)"><Real unit="rad/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="theta_dot" valueReference="10" causality="output" variability="continuous" initial="exact" description="Pitch rate (Euler-angle rate)"><Real unit="rad/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="psi_dot" valueReference="11" causality="output" variability="continuous" initial="exact" description="Yaw rate (Euler-angle rate)"><Real unit="rad/s" start="0"/></ScalarVariable>
+    <!-- the sample at the communication point t_k: reference, controller outputs and diagnostics (as the three-FMU loop reads them at t_k) -->
+    <ScalarVariable name="x_d" valueReference="12" causality="output" variability="continuous" initial="calculated" description="Desired x position at the current sample (trajectory evaluated at t_k = t_0 + k*control_period)"><Real unit="m"/></ScalarVariable>
+    <ScalarVariable name="y_d" valueReference="13" causality="output" variability="continuous" initial="calculated" description="Desired y position at the current sample (trajectory evaluated at t_k = t_0 + k*control_period)"><Real unit="m"/></ScalarVariable>
+    <ScalarVariable name="z_d" valueReference="14" causality="output" variability="continuous" initial="calculated" description="Desired z position at the current sample (trajectory evaluated at t_k = t_0 + k*control_period)"><Real unit="m"/></ScalarVariable>
+    <ScalarVariable name="psi_d" valueReference="15" causality="output" variability="continuous" initial="calculated" description="Desired yaw angle at the current sample (trajectory evaluated at t_k = t_0 + k*control_period)"><Real unit="rad"/></ScalarVariable>
+    <ScalarVariable name="U1" valueReference="16" causality="output" variability="continuous" initial="calculated" description="Total thrust U1 (Eq 11)"><Real unit="N"/></ScalarVariable>
+    <ScalarVariable name="U2" valueReference="17" causality="output" variability="continuous" initial="calculated" description="Roll input U2 (Eq 11, corrected)"><Real unit="N"/></ScalarVariable>
+    <ScalarVariable name="U3" valueReference="18" causality="output" variability="continuous" initial="calculated" description="Pitch input U3 (Eq 11, corrected)"><Real unit="N"/></ScalarVariable>
+    <ScalarVariable name="U4" valueReference="19" causality="output" variability="continuous" initial="calculated" description="Yaw input U4 (Eq 11)"><Real unit="N"/></ScalarVariable>
+    <ScalarVariable name="s_z" valueReference="20" causality="output" variability="continuous" initial="calculated" description="Height sliding variable s_z = c_z e_z + de_z (Eq 8)"><Real unit="m/s"/></ScalarVariable>
+    <ScalarVariable name="s_phi" valueReference="21" causality="output" variability="continuous" initial="calculated" description="Roll/y sliding variable s_phi (Eq 9)"><Real unit="rad/s"/></ScalarVariable>
+    <ScalarVariable name="s_theta" valueReference="22" causality="output" variability="continuous" initial="calculated" description="Pitch/x sliding variable s_theta (Eq 9)"><Real unit="rad/s"/></ScalarVariable>
+    <ScalarVariable name="s_psi" valueReference="23" causality="output" variability="continuous" initial="calculated" description="Yaw sliding variable s_psi (Eq 8)"><Real unit="rad/s"/></ScalarVariable>
+    <ScalarVariable name="c_z" valueReference="24" causality="output" variability="continuous" initial="calculated" description="Height manifold coefficient c_z that produced the current U"><Real unit="1/s"/></ScalarVariable>
+    <ScalarVariable name="eps_z" valueReference="25" causality="output" variability="continuous" initial="calculated" description="Height reaching gain eps_z that produced the current U"><Real unit="m/s2"/></ScalarVariable>
+    <ScalarVariable name="c_psi" valueReference="26" causality="output" variability="continuous" initial="calculated" description="Yaw manifold coefficient c_psi that produced the current U"><Real unit="1/s"/></ScalarVariable>
+    <ScalarVariable name="eps_psi" valueReference="27" causality="output" variability="continuous" initial="calculated" description="Yaw reaching gain eps_psi that produced the current U"><Real unit="rad/s2"/></ScalarVariable>
+    <ScalarVariable name="alpha_z" valueReference="28" causality="output" variability="continuous" initial="calculated" description="Current learning rate of the height channel (Eq 18)"><Real unit="1"/></ScalarVariable>
+    <ScalarVariable name="alpha_psi" valueReference="29" causality="output" variability="continuous" initial="calculated" description="Current learning rate of the yaw channel (Eq 18)"><Real unit="1"/></ScalarVariable>
+    <ScalarVariable name="phi_d" valueReference="30" causality="output" variability="continuous" initial="calculated" description="Desired roll angle (Eq 6; 0 for 2-SMC and standard BP)"><Real unit="rad"/></ScalarVariable>
+    <ScalarVariable name="theta_d" valueReference="31" causality="output" variability="continuous" initial="calculated" description="Desired pitch angle (Eq 7; 0 for 2-SMC and standard BP)"><Real unit="rad"/></ScalarVariable>
+    <!-- running metrics over the internal samples k = 0..K taken so far, the current one (t_K = the communication point) included -->
+    <ScalarVariable name="ise_x" valueReference="32" causality="output" variability="continuous" initial="calculated" description="Integrated squared x tracking error: sum over the samples k = 0..K of (x_d,k - x_k)^2 * control_period"><Real unit="m2.s"/></ScalarVariable>
+    <ScalarVariable name="ise_y" valueReference="33" causality="output" variability="continuous" initial="calculated" description="Integrated squared y tracking error: sum over the samples k = 0..K of (y_d,k - y_k)^2 * control_period"><Real unit="m2.s"/></ScalarVariable>
+    <ScalarVariable name="ise_z" valueReference="34" causality="output" variability="continuous" initial="calculated" description="Integrated squared z tracking error: sum over the samples k = 0..K of (z_d,k - z_k)^2 * control_period"><Real unit="m2.s"/></ScalarVariable>
+    <ScalarVariable name="tv_U1" valueReference="35" causality="output" variability="continuous" initial="calculated" description="Total variation of U1: sum over the samples k = 1..K of |U1_k - U1_(k-1)|"><Real unit="N"/></ScalarVariable>
+    <ScalarVariable name="tv_U2" valueReference="36" causality="output" variability="continuous" initial="calculated" description="Total variation of U2: sum over the samples k = 1..K of |U2_k - U2_(k-1)|"><Real unit="N"/></ScalarVariable>
+    <ScalarVariable name="tv_U3" valueReference="37" causality="output" variability="continuous" initial="calculated" description="Total variation of U3: sum over the samples k = 1..K of |U3_k - U3_(k-1)|"><Real unit="N"/></ScalarVariable>
+    <ScalarVariable name="tv_U4" valueReference="38" causality="output" variability="continuous" initial="calculated" description="Total variation of U4: sum over the samples k = 1..K of |U4_k - U4_(k-1)|"><Real unit="N"/></ScalarVariable>
+    <ScalarVariable name="n_samples" valueReference="39" causality="output" variability="discrete" initial="calculated" description="Number of internal samples taken so far, K + 1 (the sample at the communication point included)"><Integer/></ScalarVariable>
+    <!-- parameters of the loop -->
+    <ScalarVariable name="control_period" valueReference="40" causality="parameter" variability="fixed" initial="exact" description="Internal sample period of the loop (trajectory, controller, plant step); a communication step must be a whole multiple of it within 1e-9 relative (must be > 0)"><Real unit="s" start="0.001"/></ScalarVariable>
+    <ScalarVariable name="method" valueReference="41" causality="parameter" variability="fixed" initial="exact" description="Control method: 1 two_smc (fixed gains, zero desired roll/pitch), 2 standard_bp (Eq 15 tuning, zero desired roll/pitch), 3 improved_bp (the paper's method)"><Enumeration declaredType="Method" start="3"/></ScalarVariable>
+    <!-- the TRUE plant (paper Table 1 defaults), as QuadrotorPlant -->
+    <ScalarVariable name="m" valueReference="42" causality="parameter" variability="fixed" initial="exact" description="True plant: mass (must be > 0)"><Real unit="kg" start="1.1"/></ScalarVariable>
+    <ScalarVariable name="l" valueReference="43" causality="parameter" variability="fixed" initial="exact" description="True plant: arm length from the centre to a rotor (must be > 0)"><Real unit="m" start="0.21"/></ScalarVariable>
+    <ScalarVariable name="Ix" valueReference="44" causality="parameter" variability="fixed" initial="exact" description="True plant: moment of inertia about the body x axis (must be > 0)"><Real unit="kg.m2" start="1.22"/></ScalarVariable>
+    <ScalarVariable name="Iy" valueReference="45" causality="parameter" variability="fixed" initial="exact" description="True plant: moment of inertia about the body y axis (must be > 0)"><Real unit="kg.m2" start="1.22"/></ScalarVariable>
+    <ScalarVariable name="Iz" valueReference="46" causality="parameter" variability="fixed" initial="exact" description="True plant: moment of inertia about the body z axis (must be > 0)"><Real unit="kg.m2" start="2.2"/></ScalarVariable>
+    <ScalarVariable name="g" valueReference="47" causality="parameter" variability="fixed" initial="exact" description="True plant: gravitational acceleration (must be > 0)"><Real unit="m/s2" start="9.8"/></ScalarVariable>
+    <ScalarVariable name="d" valueReference="48" causality="parameter" variability="fixed" initial="exact" description="True plant: yaw-moment coefficient: yaw torque = d*U4 (must be > 0)"><Real unit="m" start="1"/></ScalarVariable>
+    <ScalarVariable name="max_step" valueReference="49" causality="parameter" variability="fixed" initial="exact" description="Largest RK4 sub-step of the plant; each control period is split into ceil(control_period/max_step) equal sub-steps (must be > 0)"><Real unit="s" start="0.001"/></ScalarVariable>
+    <!-- the controller's NOMINAL model (Table 1 defaults; may differ from the true plant) -->
+    <ScalarVariable name="ctrl_m" valueReference="50" causality="parameter" variability="fixed" initial="exact" description="Nominal mass used by the control law (must be > 0)"><Real unit="kg" start="1.1"/></ScalarVariable>
+    <ScalarVariable name="ctrl_l" valueReference="51" causality="parameter" variability="fixed" initial="exact" description="Nominal arm length (must be > 0)"><Real unit="m" start="0.21"/></ScalarVariable>
+    <ScalarVariable name="ctrl_Ix" valueReference="52" causality="parameter" variability="fixed" initial="exact" description="Nominal moment of inertia about x (must be > 0)"><Real unit="kg.m2" start="1.22"/></ScalarVariable>
+    <ScalarVariable name="ctrl_Iy" valueReference="53" causality="parameter" variability="fixed" initial="exact" description="Nominal moment of inertia about y (must be > 0)"><Real unit="kg.m2" start="1.22"/></ScalarVariable>
+    <ScalarVariable name="ctrl_Iz" valueReference="54" causality="parameter" variability="fixed" initial="exact" description="Nominal moment of inertia about z (must be > 0)"><Real unit="kg.m2" start="2.2"/></ScalarVariable>
+    <ScalarVariable name="ctrl_g" valueReference="55" causality="parameter" variability="fixed" initial="exact" description="Nominal gravitational acceleration (must be > 0)"><Real unit="m/s2" start="9.8"/></ScalarVariable>
+    <ScalarVariable name="ctrl_d" valueReference="56" causality="parameter" variability="fixed" initial="exact" description="Nominal yaw-moment coefficient (must be > 0)"><Real unit="m" start="1"/></ScalarVariable>
+    <!-- controller gains and tuning (Table 2), as SmcBpController -->
+    <ScalarVariable name="beta_z" valueReference="57" causality="parameter" variability="fixed" initial="exact" description="Height reaching-law gain beta_z (Table 2, >= 0)"><Real unit="1/s" start="0.3"/></ScalarVariable>
+    <ScalarVariable name="beta_psi" valueReference="58" causality="parameter" variability="fixed" initial="exact" description="Yaw reaching-law gain beta_psi (Table 2, >= 0)"><Real unit="1/s" start="2"/></ScalarVariable>
+    <ScalarVariable name="beta_phi" valueReference="59" causality="parameter" variability="fixed" initial="exact" description="Roll reaching-law gain beta_phi (Table 2, >= 0)"><Real unit="1/s" start="5"/></ScalarVariable>
+    <ScalarVariable name="beta_theta" valueReference="60" causality="parameter" variability="fixed" initial="exact" description="Pitch reaching-law gain beta_theta (Table 2, >= 0)"><Real unit="1/s" start="5"/></ScalarVariable>
+    <ScalarVariable name="eps_phi" valueReference="61" causality="parameter" variability="fixed" initial="exact" description="Roll reaching-law gain eps_phi (Table 2, >= 0)"><Real unit="rad/s2" start="0.5"/></ScalarVariable>
+    <ScalarVariable name="eps_theta" valueReference="62" causality="parameter" variability="fixed" initial="exact" description="Pitch reaching-law gain eps_theta (Table 2, >= 0)"><Real unit="rad/s2" start="0.5"/></ScalarVariable>
+    <ScalarVariable name="c3" valueReference="63" causality="parameter" variability="fixed" initial="exact" description="Roll manifold coefficient c3 (Eq 10, Table 2)"><Real unit="1/s" start="6"/></ScalarVariable>
+    <ScalarVariable name="c4" valueReference="64" causality="parameter" variability="fixed" initial="exact" description="Roll manifold coefficient c4 (Eq 10, Table 2, must be > 0)"><Real unit="1" start="1"/></ScalarVariable>
+    <ScalarVariable name="c7" valueReference="65" causality="parameter" variability="fixed" initial="exact" description="Pitch manifold coefficient c7 (Eq 10, Table 2)"><Real unit="1/s" start="6"/></ScalarVariable>
+    <ScalarVariable name="c8" valueReference="66" causality="parameter" variability="fixed" initial="exact" description="Pitch manifold coefficient c8 (Eq 10, Table 2, must be > 0)"><Real unit="1" start="1"/></ScalarVariable>
+    <ScalarVariable name="k_pos" valueReference="67" causality="parameter" variability="fixed" initial="exact" description="Numerator of c1 = -k_pos m/(T cos psi) and c5 = k_pos m/(T cos phi cos psi) (Eq 10)"><Real unit="rad/s3" start="6"/></ScalarVariable>
+    <ScalarVariable name="k_vel" valueReference="68" causality="parameter" variability="fixed" initial="exact" description="Numerator of c2 = -k_vel m/(T cos psi) and c6 = k_vel m/(T cos phi cos psi) (Eq 10)"><Real unit="rad/s2" start="11"/></ScalarVariable>
+    <ScalarVariable name="c_z0" valueReference="69" causality="parameter" variability="fixed" initial="exact" description="Start value c_z,0 of the height manifold coefficient (Table 2)"><Real unit="1/s" start="0.1"/></ScalarVariable>
+    <ScalarVariable name="eps_z0" valueReference="70" causality="parameter" variability="fixed" initial="exact" description="Start value eps_z,0 (Table 2)"><Real unit="m/s2" start="0.1"/></ScalarVariable>
+    <ScalarVariable name="c_psi0" valueReference="71" causality="parameter" variability="fixed" initial="exact" description="Start value c_psi,0 of the yaw manifold coefficient (Table 2)"><Real unit="1/s" start="0.1"/></ScalarVariable>
+    <ScalarVariable name="eps_psi0" valueReference="72" causality="parameter" variability="fixed" initial="exact" description="Start value eps_psi,0 (Table 2)"><Real unit="rad/s2" start="0.1"/></ScalarVariable>
+    <ScalarVariable name="alpha_z0" valueReference="73" causality="parameter" variability="fixed" initial="exact" description="Base learning rate alpha_z,0 of the height channel (Table 2, > 0)"><Real unit="1" start="0.01"/></ScalarVariable>
+    <ScalarVariable name="alpha_psi0" valueReference="74" causality="parameter" variability="fixed" initial="exact" description="Base learning rate alpha_psi,0 of the yaw channel (Table 2, > 0)"><Real unit="1" start="0.1"/></ScalarVariable>
+    <ScalarVariable name="k_inc" valueReference="75" causality="parameter" variability="fixed" initial="exact" description="Learning-rate increase factor k_inc (Eq 18, >= 1)"><Real unit="1" start="1.1"/></ScalarVariable>
+    <ScalarVariable name="k_dec" valueReference="76" causality="parameter" variability="fixed" initial="exact" description="Learning-rate decrease factor k_dec (Eq 18, in (0, 1))"><Real unit="1" start="0.9"/></ScalarVariable>
+    <ScalarVariable name="alpha_max" valueReference="77" causality="parameter" variability="fixed" initial="exact" description="Upper bound of the learning rate as a multiple of alpha0 (>= 1)"><Real unit="1" start="10"/></ScalarVariable>
+    <ScalarVariable name="eta" valueReference="78" causality="parameter" variability="fixed" initial="exact" description="Momentum factor eta (Eq 19-20, in [0, 1))"><Real unit="1" start="0.5"/></ScalarVariable>
+    <ScalarVariable name="c_min" valueReference="79" causality="parameter" variability="fixed" initial="exact" description="Lower projection bound of c_z and c_psi"><Real unit="1/s" start="0.05"/></ScalarVariable>
+    <ScalarVariable name="c_max" valueReference="80" causality="parameter" variability="fixed" initial="exact" description="Upper projection bound of c_z and c_psi"><Real unit="1/s" start="10"/></ScalarVariable>
+    <ScalarVariable name="eps_min" valueReference="81" causality="parameter" variability="fixed" initial="exact" description="Lower projection bound of eps_z and eps_psi (in their own units)"><Real unit="1" start="0"/></ScalarVariable>
+    <ScalarVariable name="eps_max" valueReference="82" causality="parameter" variability="fixed" initial="exact" description="Upper projection bound of eps_z and eps_psi (in their own units)"><Real unit="1" start="10"/></ScalarVariable>
+    <ScalarVariable name="thrust_floor" valueReference="83" causality="parameter" variability="fixed" initial="exact" description="Floor of U1 in Eq 10's denominators, as a fraction of m g (in (0, 1])"><Real unit="1" start="0.5"/></ScalarVariable>
+    <!-- reference trajectory waypoints (Table 3 defaults), as ReferenceTrajectory -->
+    <ScalarVariable name="n_waypoints" valueReference="84" causality="parameter" variability="fixed" initial="exact" description="Number of waypoints used, the start (waypoint 0) included (1..10)"><Integer start="6" min="1" max="10"/></ScalarVariable>
+    <ScalarVariable name="wp0_t" valueReference="85" causality="parameter" variability="fixed" initial="exact" description="Time at which the start point is reached (strictly increasing over the used waypoints)"><Real unit="s" start="0"/></ScalarVariable>
+    <ScalarVariable name="wp0_x" valueReference="86" causality="parameter" variability="fixed" initial="exact" description="x of the start point"><Real unit="m" start="0"/></ScalarVariable>
+    <ScalarVariable name="wp0_y" valueReference="87" causality="parameter" variability="fixed" initial="exact" description="y of the start point"><Real unit="m" start="0"/></ScalarVariable>
+    <ScalarVariable name="wp0_z" valueReference="88" causality="parameter" variability="fixed" initial="exact" description="z of the start point"><Real unit="m" start="0"/></ScalarVariable>
+    <ScalarVariable name="wp0_psi" valueReference="89" causality="parameter" variability="fixed" initial="exact" description="Yaw of the start point"><Real unit="rad" start="0"/></ScalarVariable>
+    <ScalarVariable name="wp1_t" valueReference="90" causality="parameter" variability="fixed" initial="exact" description="Time at which the waypoint 1 is reached (strictly increasing over the used waypoints)"><Real unit="s" start="10"/></ScalarVariable>
+    <ScalarVariable name="wp1_x" valueReference="91" causality="parameter" variability="fixed" initial="exact" description="x of the waypoint 1"><Real unit="m" start="0.3"/></ScalarVariable>
+    <ScalarVariable name="wp1_y" valueReference="92" causality="parameter" variability="fixed" initial="exact" description="y of the waypoint 1"><Real unit="m" start="0.6"/></ScalarVariable>
+    <ScalarVariable name="wp1_z" valueReference="93" causality="parameter" variability="fixed" initial="exact" description="z of the waypoint 1"><Real unit="m" start="0.6"/></ScalarVariable>
+    <ScalarVariable name="wp1_psi" valueReference="94" causality="parameter" variability="fixed" initial="exact" description="Yaw of the waypoint 1"><Real unit="rad" start="0.5"/></ScalarVariable>
+    <ScalarVariable name="wp2_t" valueReference="95" causality="parameter" variability="fixed" initial="exact" description="Time at which the waypoint 2 is reached (strictly increasing over the used waypoints)"><Real unit="s" start="20"/></ScalarVariable>
+    <ScalarVariable name="wp2_x" valueReference="96" causality="parameter" variability="fixed" initial="exact" description="x of the waypoint 2"><Real unit="m" start="0.3"/></ScalarVariable>
+    <ScalarVariable name="wp2_y" valueReference="97" causality="parameter" variability="fixed" initial="exact" description="y of the waypoint 2"><Real unit="m" start="0.3"/></ScalarVariable>
+    <ScalarVariable name="wp2_z" valueReference="98" causality="parameter" variability="fixed" initial="exact" description="z of the waypoint 2"><Real unit="m" start="0.6"/></ScalarVariable>
+    <ScalarVariable name="wp2_psi" valueReference="99" causality="parameter" variability="fixed" initial="exact" description="Yaw of the waypoint 2"><Real unit="rad" start="0.5"/></ScalarVariable>
+    <ScalarVariable name="wp3_t" valueReference="100" causality="parameter" variability="fixed" initial="exact" description="Time at which the waypoint 3 is reached (strictly increasing over the used waypoints)"><Real unit="s" start="30"/></ScalarVariable>
+    <ScalarVariable name="wp3_x" valueReference="101" causality="parameter" variability="fixed" initial="exact" description="x of the waypoint 3"><Real unit="m" start="0.3"/></ScalarVariable>
+    <ScalarVariable name="wp3_y" valueReference="102" causality="parameter" variability="fixed" initial="exact" description="y of the waypoint 3"><Real unit="m" start="0.3"/></ScalarVariable>
+    <ScalarVariable name="wp3_z" valueReference="103" causality="parameter" variability="fixed" initial="exact" description="z of the waypoint 3"><Real unit="m" start="0.6"/></ScalarVariable>
+    <ScalarVariable name="wp3_psi" valueReference="104" causality="parameter" variability="fixed" initial="exact" description="Yaw of the waypoint 3"><Real unit="rad" start="0.5"/></ScalarVariable>
+    <ScalarVariable name="wp4_t" valueReference="105" causality="parameter" variability="fixed" initial="exact" description="Time at which the waypoint 4 is reached (strictly increasing over the used waypoints)"><Real unit="s" start="40"/></ScalarVariable>
+    <ScalarVariable name="wp4_x" valueReference="106" causality="parameter" variability="fixed" initial="exact" description="x of the waypoint 4"><Real unit="m" start="0.6"/></ScalarVariable>
+    <ScalarVariable name="wp4_y" valueReference="107" causality="parameter" variability="fixed" initial="exact" description="y of the waypoint 4"><Real unit="m" start="0.3"/></ScalarVariable>
+    <ScalarVariable name="wp4_z" valueReference="108" causality="parameter" variability="fixed" initial="exact" description="z of the waypoint 4"><Real unit="m" start="0.6"/></ScalarVariable>
+    <ScalarVariable name="wp4_psi" valueReference="109" causality="parameter" variability="fixed" initial="exact" description="Yaw of the waypoint 4"><Real unit="rad" start="0.5"/></ScalarVariable>
+    <ScalarVariable name="wp5_t" valueReference="110" causality="parameter" variability="fixed" initial="exact" description="Time at which the waypoint 5 is reached (strictly increasing over the used waypoints)"><Real unit="s" start="50"/></ScalarVariable>
+    <ScalarVariable name="wp5_x" valueReference="111" causality="parameter" variability="fixed" initial="exact" description="x of the waypoint 5"><Real unit="m" start="0.6"/></ScalarVariable>
+    <ScalarVariable name="wp5_y" valueReference="112" causality="parameter" variability="fixed" initial="exact" description="y of the waypoint 5"><Real unit="m" start="0.6"/></ScalarVariable>
+    <ScalarVariable name="wp5_z" valueReference="113" causality="parameter" variability="fixed" initial="exact" description="z of the waypoint 5"><Real unit="m" start="0.6"/></ScalarVariable>
+    <ScalarVariable name="wp5_psi" valueReference="114" causality="parameter" variability="fixed" initial="exact" description="Yaw of the waypoint 5"><Real unit="rad" start="0.5"/></ScalarVariable>
+    <ScalarVariable name="wp6_t" valueReference="115" causality="parameter" variability="fixed" initial="exact" description="Time at which the waypoint 6 is reached (strictly increasing over the used waypoints)"><Real unit="s" start="60"/></ScalarVariable>
+    <ScalarVariable name="wp6_x" valueReference="116" causality="parameter" variability="fixed" initial="exact" description="x of the waypoint 6"><Real unit="m" start="0.6"/></ScalarVariable>
+    <ScalarVariable name="wp6_y" valueReference="117" causality="parameter" variability="fixed" initial="exact" description="y of the waypoint 6"><Real unit="m" start="0.6"/></ScalarVariable>
+    <ScalarVariable name="wp6_z" valueReference="118" causality="parameter" variability="fixed" initial="exact" description="z of the waypoint 6"><Real unit="m" start="0.6"/></ScalarVariable>
+    <ScalarVariable name="wp6_psi" valueReference="119" causality="parameter" variability="fixed" initial="exact" description="Yaw of the waypoint 6"><Real unit="rad" start="0.5"/></ScalarVariable>
+    <ScalarVariable name="wp7_t" valueReference="120" causality="parameter" variability="fixed" initial="exact" description="Time at which the waypoint 7 is reached (strictly increasing over the used waypoints)"><Real unit="s" start="70"/></ScalarVariable>
+    <ScalarVariable name="wp7_x" valueReference="121" causality="parameter" variability="fixed" initial="exact" description="x of the waypoint 7"><Real unit="m" start="0.6"/></ScalarVariable>
+    <ScalarVariable name="wp7_y" valueReference="122" causality="parameter" variability="fixed" initial="exact" description="y of the waypoint 7"><Real unit="m" start="0.6"/></ScalarVariable>
+    <ScalarVariable name="wp7_z" valueReference="123" causality="parameter" variability="fixed" initial="exact" description="z of the waypoint 7"><Real unit="m" start="0.6"/></ScalarVariable>
+    <ScalarVariable name="wp7_psi" valueReference="124" causality="parameter" variability="fixed" initial="exact" description="Yaw of the waypoint 7"><Real unit="rad" start="0.5"/></ScalarVariable>
+    <ScalarVariable name="wp8_t" valueReference="125" causality="parameter" variability="fixed" initial="exact" description="Time at which the waypoint 8 is reached (strictly increasing over the used waypoints)"><Real unit="s" start="80"/></ScalarVariable>
+    <ScalarVariable name="wp8_x" valueReference="126" causality="parameter" variability="fixed" initial="exact" description="x of the waypoint 8"><Real unit="m" start="0.6"/></ScalarVariable>
+    <ScalarVariable name="wp8_y" valueReference="127" causality="parameter" variability="fixed" initial="exact" description="y of the waypoint 8"><Real unit="m" start="0.6"/></ScalarVariable>
+    <ScalarVariable name="wp8_z" valueReference="128" causality="parameter" variability="fixed" initial="exact" description="z of the waypoint 8"><Real unit="m" start="0.6"/></ScalarVariable>
+    <ScalarVariable name="wp8_psi" valueReference="129" causality="parameter" variability="fixed" initial="exact" description="Yaw of the waypoint 8"><Real unit="rad" start="0.5"/></ScalarVariable>
+    <ScalarVariable name="wp9_t" valueReference="130" causality="parameter" variability="fixed" initial="exact" description="Time at which the waypoint 9 is reached (strictly increasing over the used waypoints)"><Real unit="s" start="90"/></ScalarVariable>
+    <ScalarVariable name="wp9_x" valueReference="131" causality="parameter" variability="fixed" initial="exact" description="x of the waypoint 9"><Real unit="m" start="0.6"/></ScalarVariable>
+    <ScalarVariable name="wp9_y" valueReference="132" causality="parameter" variability="fixed" initial="exact" description="y of the waypoint 9"><Real unit="m" start="0.6"/></ScalarVariable>
+    <ScalarVariable name="wp9_z" valueReference="133" causality="parameter" variability="fixed" initial="exact" description="z of the waypoint 9"><Real unit="m" start="0.6"/></ScalarVariable>
+    <ScalarVariable name="wp9_psi" valueReference="134" causality="parameter" variability="fixed" initial="exact" description="Yaw of the waypoint 9"><Real unit="rad" start="0.5"/></ScalarVariable>
+  </ModelVariables>
+
+  <ModelStructure>
+    <Outputs>
+      <Unknown name="x" dependencies=""/>
+      <Unknown name="y" dependencies=""/>
+      <Unknown name="z" dependencies=""/>
+      <Unknown name="phi" dependencies=""/>
+      <Unknown name="theta" dependencies=""/>
+      <Unknown name="psi" dependencies=""/>
+      <Unknown name="x_dot" dependencies=""/>
+      <Unknown name="y_dot" dependencies=""/>
+      <Unknown name="z_dot" dependencies=""/>
+      <Unknown name="phi_dot" dependencies=""/>
+      <Unknown name="theta_dot" dependencies=""/>
+      <Unknown name="psi_dot" dependencies=""/>
+      <Unknown name="x_d" dependencies=""/>
+      <Unknown name="y_d" dependencies=""/>
+      <Unknown name="z_d" dependencies=""/>
+      <Unknown name="psi_d" dependencies=""/>
+      <Unknown name="U1" dependencies=""/>
+      <Unknown name="U2" dependencies=""/>
+      <Unknown name="U3" dependencies=""/>
+      <Unknown name="U4" dependencies=""/>
+      <Unknown name="s_z" dependencies=""/>
+      <Unknown name="s_phi" dependencies=""/>
+      <Unknown name="s_theta" dependencies=""/>
+      <Unknown name="s_psi" dependencies=""/>
+      <Unknown name="c_z" dependencies=""/>
+      <Unknown name="eps_z" dependencies=""/>
+      <Unknown name="c_psi" dependencies=""/>
+      <Unknown name="eps_psi" dependencies=""/>
+      <Unknown name="alpha_z" dependencies=""/>
+      <Unknown name="alpha_psi" dependencies=""/>
+      <Unknown name="phi_d" dependencies=""/>
+      <Unknown name="theta_d" dependencies=""/>
+      <Unknown name="ise_x" dependencies=""/>
+      <Unknown name="ise_y" dependencies=""/>
+      <Unknown name="ise_z" dependencies=""/>
+      <Unknown name="tv_U1" dependencies=""/>
+      <Unknown name="tv_U2" dependencies=""/>
+      <Unknown name="tv_U3" dependencies=""/>
+      <Unknown name="tv_U4" dependencies=""/>
+      <Unknown name="n_samples" dependencies=""/>
+    </Outputs>
+  </ModelStructure>
+</fmiModelDescription>

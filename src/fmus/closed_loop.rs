@@ -1,0 +1,386 @@
+//! QuadrotorClosedLoop FMU: trajectory → controller → plant in one instance, behind the
+//! generated variable table of `modelDescription/QuadrotorClosedLoop.xml`.
+//!
+//! The loop runs at an internal sample period `control_period` in exactly the order of
+//! [`crate::sim::run`] (SPEC §6), with the same code: at every internal sample
+//! t_k = t_0 + k·control_period, reference = [`Trajectory::update`]`(t_k)`,
+//! U_k = [`Controller::output`], the tuning step [`Controller::step`], then
+//! [`dynamics::advance`] over one control period with U_k held. A communication step h must be a
+//! whole number of control periods (within 1e-9 relative); `fmi2DoStep(t, h)` runs
+//! h/control_period samples. The outputs read at a communication point are the sample there
+//! (state X_K, reference, U_K, ...), as a host of the three separate FMUs reads them, so the trace
+//! is bit-identical to that co-simulation at the same control period.
+#![forbid(unsafe_code)]
+
+use crate::control::{ControlOutput, Controller, ControllerConfig, Method, NominalParams, SmcParams, TuningParams};
+use crate::dynamics::{self, PlantParams, State};
+use crate::model::generated::quadrotor_closed_loop::Vars;
+use crate::model::{require_positive, Model, VarInfo};
+use crate::trajectory::{Reference, Trajectory, Waypoint, MAX_WAYPOINTS};
+
+/// Relative tolerance on "h is a whole number of control periods".
+pub const PERIOD_TOLERANCE: f64 = 1e-9;
+
+/// Running metrics over the samples already stepped (k = 0..K−1).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Metrics {
+    /// Σ e² · control_period for e = x_d − x, y_d − y, z_d − z [m²·s]
+    pub ise: [f64; 3],
+    /// Σ |U_k − U_(k−1)| over k = 1.. [N]
+    pub tv: [f64; 4],
+    /// U of the last stepped sample (k − 1); meaningless while no sample was stepped
+    pub u_prev: [f64; 4],
+}
+
+impl Metrics {
+    /// The metrics with sample `k` (state `x`, reference `r`, output `u`) added.
+    #[inline]
+    fn with(&self, k: u64, period: f64, r: &Reference, x: &State, u: &[f64; 4]) -> Metrics {
+        let mut m = *self;
+        for (i, d) in [r.x[0] - x[0], r.y[0] - x[1], r.z[0] - x[2]].into_iter().enumerate() {
+            m.ise[i] += d * d * period;
+        }
+        if k > 0 {
+            for i in 0..4 {
+                m.tv[i] += (u[i] - self.u_prev[i]).abs();
+            }
+        }
+        m.u_prev = *u;
+        m
+    }
+}
+
+/// One sample of the loop: the reference at t_k and the controller output for (reference, X_k).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct SampleOut {
+    reference: Reference,
+    output: ControlOutput,
+}
+
+/// The configured loop and its progress.
+#[derive(Clone, Debug)]
+pub struct ClosedLoop {
+    pub plant: PlantParams,
+    pub max_step_s: f64,
+    pub controller: Controller,
+    pub trajectory: Trajectory,
+    pub period_s: f64,
+    /// Index K of the current sample (samples 0..K−1 have been stepped).
+    pub k: u64,
+    /// Time of sample 0 (the first communication point), set by the first step.
+    pub t0_s: f64,
+    /// Metrics over samples 0..K−1.
+    pub metrics: Metrics,
+    /// Sample K, computed at the end of the last step (derived state, not saved).
+    cached: Option<SampleOut>,
+}
+
+/// The controller configuration described by the parameter values (names as in
+/// SmcBpController; the nominal model with the `ctrl_` prefix).
+pub fn controller_config_of(v: &Vars) -> Result<ControllerConfig, String> {
+    let method = Method::from_i32(v.method).ok_or_else(|| format!("method = {} is not 1, 2 or 3", v.method))?;
+    Ok(ControllerConfig {
+        method,
+        nominal: NominalParams { m_kg: v.ctrl_m, l_m: v.ctrl_l, ix: v.ctrl_Ix, iy: v.ctrl_Iy, iz: v.ctrl_Iz, g: v.ctrl_g, d: v.ctrl_d },
+        smc: SmcParams {
+            beta_z: v.beta_z,
+            beta_psi: v.beta_psi,
+            beta_phi: v.beta_phi,
+            beta_theta: v.beta_theta,
+            eps_phi: v.eps_phi,
+            eps_theta: v.eps_theta,
+            c_z0: v.c_z0,
+            eps_z0: v.eps_z0,
+            c_psi0: v.c_psi0,
+            eps_psi0: v.eps_psi0,
+            c3: v.c3,
+            c4: v.c4,
+            c7: v.c7,
+            c8: v.c8,
+            k_pos: v.k_pos,
+            k_vel: v.k_vel,
+        },
+        tuning: TuningParams {
+            alpha_z0: v.alpha_z0,
+            alpha_psi0: v.alpha_psi0,
+            k_inc: v.k_inc,
+            k_dec: v.k_dec,
+            alpha_max: v.alpha_max,
+            eta: v.eta,
+            c_min: v.c_min,
+            c_max: v.c_max,
+            eps_min: v.eps_min,
+            eps_max: v.eps_max,
+        },
+        thrust_floor: v.thrust_floor,
+    })
+}
+
+/// The waypoint slots of the variable table, in order.
+pub fn waypoints_of(v: &Vars) -> [Waypoint; MAX_WAYPOINTS] {
+    [
+        Waypoint::new(v.wp0_t, v.wp0_x, v.wp0_y, v.wp0_z, v.wp0_psi),
+        Waypoint::new(v.wp1_t, v.wp1_x, v.wp1_y, v.wp1_z, v.wp1_psi),
+        Waypoint::new(v.wp2_t, v.wp2_x, v.wp2_y, v.wp2_z, v.wp2_psi),
+        Waypoint::new(v.wp3_t, v.wp3_x, v.wp3_y, v.wp3_z, v.wp3_psi),
+        Waypoint::new(v.wp4_t, v.wp4_x, v.wp4_y, v.wp4_z, v.wp4_psi),
+        Waypoint::new(v.wp5_t, v.wp5_x, v.wp5_y, v.wp5_z, v.wp5_psi),
+        Waypoint::new(v.wp6_t, v.wp6_x, v.wp6_y, v.wp6_z, v.wp6_psi),
+        Waypoint::new(v.wp7_t, v.wp7_x, v.wp7_y, v.wp7_z, v.wp7_psi),
+        Waypoint::new(v.wp8_t, v.wp8_x, v.wp8_y, v.wp8_z, v.wp8_psi),
+        Waypoint::new(v.wp9_t, v.wp9_x, v.wp9_y, v.wp9_z, v.wp9_psi),
+    ]
+}
+
+#[inline]
+fn state_of(v: &Vars) -> State {
+    State::from_column_slice(&[
+        v.x, v.y, v.z, v.phi, v.theta, v.psi, v.x_dot, v.y_dot, v.z_dot, v.phi_dot, v.theta_dot, v.psi_dot,
+    ])
+}
+
+#[inline]
+fn store_state(v: &mut Vars, s: &State) {
+    [v.x, v.y, v.z, v.phi, v.theta, v.psi, v.x_dot, v.y_dot, v.z_dot, v.phi_dot, v.theta_dot, v.psi_dot] =
+        [s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7], s[8], s[9], s[10], s[11]];
+}
+
+fn in_range(info: &VarInfo, value: f64, ok: bool, what: &str) -> Result<(), String> {
+    if ok {
+        Ok(())
+    } else {
+        Err(format!("{} = {value} is invalid: it must be {what} ({})", info.name, info.description))
+    }
+}
+
+/// How many control periods make up `h`, or why `h` is refused.
+pub fn periods_in(h_s: f64, period_s: f64) -> Result<u64, String> {
+    let n = h_s / period_s;
+    let r = n.round();
+    if r >= 1.0 && r < 1e15 && (n - r).abs() <= PERIOD_TOLERANCE * r {
+        Ok(r as u64)
+    } else {
+        Err(format!(
+            "the communication step {h_s} s is not a whole multiple of control_period = {period_s} s \
+             (h/control_period = {n}; allowed: an integer >= 1 within {PERIOD_TOLERANCE:e} relative)"
+        ))
+    }
+}
+
+impl ClosedLoop {
+    /// Time of sample `k`. Sample 0 is the first communication point; later samples are
+    /// t_0 + k·control_period (a product, as the three-FMU loop's clocks compute it).
+    #[inline]
+    fn time_of(&self, k: u64, t0_s: f64) -> f64 {
+        t0_s + k as f64 * self.period_s
+    }
+
+    /// Reference and controller output at time `t` for state `x`.
+    #[inline]
+    fn sample(&self, controller: &Controller, t: f64, x: &State) -> Result<SampleOut, String> {
+        let reference = self.trajectory.update(t);
+        if !reference.is_finite() {
+            return Err(format!("the reference at t = {t} s is not finite"));
+        }
+        let output = controller.output(&reference, x).map_err(|e| format!("controller at t = {t} s: {e}"))?;
+        Ok(SampleOut { reference, output })
+    }
+}
+
+impl Model for ClosedLoop {
+    type Vars = Vars;
+
+    fn check_real(info: &VarInfo, v: f64) -> Result<(), String> {
+        match info.name {
+            "control_period" | "m" | "l" | "Ix" | "Iy" | "Iz" | "g" | "d" | "max_step" => require_positive(info, v),
+            "ctrl_m" | "ctrl_l" | "ctrl_Ix" | "ctrl_Iy" | "ctrl_Iz" | "ctrl_g" | "ctrl_d" | "c4" | "c8" | "alpha_z0"
+            | "alpha_psi0" => require_positive(info, v),
+            "beta_z" | "beta_psi" | "beta_phi" | "beta_theta" | "eps_phi" | "eps_theta" => in_range(info, v, v >= 0.0, ">= 0"),
+            "eta" => in_range(info, v, (0.0..1.0).contains(&v), "in [0, 1)"),
+            "k_dec" => in_range(info, v, v > 0.0 && v < 1.0, "in (0, 1)"),
+            "k_inc" => in_range(info, v, v >= 1.0, ">= 1"),
+            "alpha_max" => in_range(info, v, v >= 1.0, ">= 1"),
+            "thrust_floor" => in_range(info, v, v > 0.0 && v <= 1.0, "in (0, 1]"),
+            "x" | "y" | "z" if v.abs() > dynamics::POSITION_LIMIT_M => Err(format!(
+                "{} = {v} is invalid: |position| must be <= {} m",
+                info.name,
+                dynamics::POSITION_LIMIT_M
+            )),
+            _ => Ok(()),
+        }
+    }
+
+    fn check_integer(info: &VarInfo, value: i32) -> Result<(), String> {
+        if info.name == "n_waypoints" && !(1..=MAX_WAYPOINTS as i32).contains(&value) {
+            return Err(format!("n_waypoints = {value} is invalid: it must be between 1 and {MAX_WAYPOINTS}"));
+        }
+        Ok(())
+    }
+
+    fn configure(v: &Vars) -> Result<Self, String> {
+        let controller = Controller::new(controller_config_of(v)?).map_err(|e| e.to_string())?;
+        let n = usize::try_from(v.n_waypoints).unwrap_or(0);
+        if n == 0 || n > MAX_WAYPOINTS {
+            return Err(format!("n_waypoints = {} is invalid: it must be between 1 and {MAX_WAYPOINTS}", v.n_waypoints));
+        }
+        let trajectory = Trajectory::new(&waypoints_of(v)[..n]).map_err(|e| format!("invalid waypoints: {e}"))?;
+        Ok(ClosedLoop {
+            plant: PlantParams { m_kg: v.m, l_m: v.l, ix: v.Ix, iy: v.Iy, iz: v.Iz, g: v.g, d: v.d },
+            max_step_s: v.max_step,
+            controller,
+            trajectory,
+            period_s: v.control_period,
+            k: 0,
+            t0_s: 0.0,
+            metrics: Metrics::default(),
+            cached: None,
+        })
+    }
+
+    /// The sample at the current communication point (sample K).
+    fn compute_outputs(&self, v: &mut Vars, time_s: f64) -> Result<(), String> {
+        let x = state_of(v);
+        let s = match self.cached {
+            Some(s) => s,
+            None => {
+                let t = if self.k == 0 { time_s } else { self.time_of(self.k, self.t0_s) };
+                self.sample(&self.controller, t, &x)?
+            }
+        };
+        let (r, o) = (&s.reference, &s.output);
+        v.x_d = r.x[0];
+        v.y_d = r.y[0];
+        v.z_d = r.z[0];
+        v.psi_d = r.psi[0];
+        [v.U1, v.U2, v.U3, v.U4] = o.u;
+        v.s_z = o.s_z;
+        v.s_phi = o.s_phi;
+        v.s_theta = o.s_theta;
+        v.s_psi = o.s_psi;
+        v.c_z = o.gains.c_z;
+        v.eps_z = o.gains.eps_z;
+        v.c_psi = o.gains.c_psi;
+        v.eps_psi = o.gains.eps_psi;
+        v.alpha_z = o.alpha_z;
+        v.alpha_psi = o.alpha_psi;
+        v.phi_d = o.phi_d;
+        v.theta_d = o.theta_d;
+        let m = self.metrics.with(self.k, self.period_s, r, &x, &o.u);
+        [v.ise_x, v.ise_y, v.ise_z] = m.ise;
+        [v.tv_U1, v.tv_U2, v.tv_U3, v.tv_U4] = m.tv;
+        v.n_samples = i32::try_from(self.k.saturating_add(1)).unwrap_or(i32::MAX);
+        Ok(())
+    }
+
+    /// `h / control_period` samples of the SPEC §6 loop. Works on copies: on error nothing
+    /// changes (the state before the step stays readable).
+    fn do_step(&mut self, v: &mut Vars, t_s: f64, h_s: f64) -> Result<(), String> {
+        let n = periods_in(h_s, self.period_s)?;
+        let t0 = if self.k == 0 { t_s } else { self.t0_s };
+        let mut x = state_of(v);
+        let mut ctl = self.controller;
+        let mut metrics = self.metrics;
+        let mut next = self.cached.take();
+        let mut k = self.k;
+        for _ in 0..n {
+            let t = self.time_of(k, t0);
+            let s = match next.take() {
+                Some(s) => s,
+                None => self.sample(&ctl, t, &x)?,
+            };
+            metrics = metrics.with(k, self.period_s, &s.reference, &x, &s.output.u);
+            ctl.step(&s.reference, &x).map_err(|e| format!("controller tuning step at t = {t} s: {e}"))?;
+            dynamics::advance(&self.plant, &mut x, &s.output.u, t, self.period_s, self.max_step_s)
+                .map_err(|e| format!("plant: {e}"))?;
+            k += 1;
+        }
+        // Commit, then prepare sample K (the next step's first); a failure there shows when the
+        // outputs are read (as the controller FMU of the three-FMU loop would report it).
+        store_state(v, &x);
+        self.controller = ctl;
+        self.metrics = metrics;
+        self.k = k;
+        self.t0_s = t0;
+        self.cached = self.sample(&ctl, self.time_of(k, t0), &x).ok();
+        Ok(())
+    }
+
+    /// Controller state, then K, t_0, the metrics (ISE ×3, TV ×4, U_(K−1) ×4).
+    const N_INTERNAL: usize = Controller::N_STATE_F64 + 13;
+
+    fn save(&self, out: &mut Vec<f64>) {
+        let mut buf = [0.0; Controller::N_STATE_F64];
+        // The buffer has exactly N_STATE_F64 slots, so this cannot fail.
+        let _ = self.controller.to_f64s(&mut buf);
+        out.extend_from_slice(&buf);
+        out.push(self.k as f64);
+        out.push(self.t0_s);
+        out.extend_from_slice(&self.metrics.ise);
+        out.extend_from_slice(&self.metrics.tv);
+        out.extend_from_slice(&self.metrics.u_prev);
+    }
+
+    fn load(&mut self, values: &[f64]) -> Result<(), String> {
+        if values.len() != Self::N_INTERNAL {
+            return Err(format!("{} internal values, expected {}", values.len(), Self::N_INTERNAL));
+        }
+        let (c, rest) = values.split_at(Controller::N_STATE_F64);
+        let k = rest[0];
+        if !(k >= 0.0 && k.fract() == 0.0 && k < 9.0e15) {
+            return Err(format!("sample index {k} is not a whole number >= 0"));
+        }
+        let m = &rest[2..];
+        if m[..7].iter().any(|v| *v < 0.0) {
+            return Err("negative ISE or total variation".into());
+        }
+        self.controller.set_from_f64s(c).map_err(|e| e.to_string())?;
+        self.k = k as u64;
+        self.t0_s = rest[1];
+        self.metrics = Metrics {
+            ise: [m[0], m[1], m[2]],
+            tv: [m[3], m[4], m[5], m[6]],
+            u_prev: [m[7], m[8], m[9], m[10]],
+        };
+        self.cached = None;
+        Ok(())
+    }
+}
+
+/// Equations for the FMU's documentation page.
+pub const DOC_HTML: &str = r#"
+<p>The three FMUs ReferenceTrajectory &rarr; SmcBpController &rarr; QuadrotorPlant in one instance,
+with the same code and in the same order as the three-FMU co-simulation (SPEC &sect;6). At every
+internal sample t_k = t_0 + k&middot;control_period (t_0: the first communication point):</p>
+<pre>
+1. reference r_k = trajectory(t_k)                 (waypoints wp0..wp9, n_waypoints)
+2. U_k = controller output(r_k, X_k) with gains G_k (method, nominal ctrl_*, Table 2, tuning)
+3. metrics: ise_a += (a_d,k &minus; a_k)&sup2; &middot; control_period  (a = x, y, z);  tv_Ui += |Ui_k &minus; Ui_(k&minus;1)|  (k &ge; 1)
+4. tuning step on sample k: G_k &rarr; G_(k+1)
+5. plant: X_k &rarr; X_(k+1), RK4 over control_period with U_k held (true m, l, Ix, Iy, Iz, g, d;
+   ceil(control_period/max_step) sub-steps)
+</pre>
+<p>A communication step h must be a whole number N of control periods (|h/control_period &minus; N| &le;
+10<sup>&minus;9</sup> N), else fmi2DoStep returns fmi2Error with a message; fmi2DoStep(t, h) runs N
+samples. The outputs at a communication point t_K are the sample K there: the state X_K, the
+reference, U_K with its diagnostics and gains G_K, and the metrics over the samples k = 0..K
+(n_samples = K + 1), exactly what a host of the three FMUs records at t_K with communication step
+control_period. The trace is bit-identical to that co-simulation. A failed sample (non-finite
+reference, controller refusal, plant runaway) fails the step with fmi2Error and a message; the
+state before the step is kept.</p>
+"#;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn periods_must_divide_the_step() {
+        assert_eq!(periods_in(1e-3, 1e-3), Ok(1));
+        assert_eq!(periods_in(0.01, 1e-3), Ok(10));
+        assert_eq!(periods_in(60.0, 1e-3), Ok(60_000));
+        assert!(periods_in(1.5e-3, 1e-3).is_err());
+        assert!(periods_in(5e-4, 1e-3).is_err());
+        assert!(periods_in(0.01 + 1e-12, 1e-3).is_ok());
+        assert!(periods_in(0.01 + 1e-9, 1e-3).is_err());
+    }
+}
