@@ -801,8 +801,15 @@ impl<M: Model> Component for Instance<M> {
     }
 
     fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
+        let mut need = false;
         for vr in vrs {
-            if let Err(s) = self.lookup(Call::GetInteger, *vr, VarType::Integer) {
+            match self.lookup(Call::GetInteger, *vr, VarType::Integer) {
+                Ok(info) => need |= Self::needs_outputs(std::iter::once(info)),
+                Err(s) => return s,
+            }
+        }
+        if need {
+            if let Err(s) = self.refresh_outputs(Call::GetInteger) {
                 return s;
             }
         }
@@ -813,8 +820,15 @@ impl<M: Model> Component for Instance<M> {
     }
 
     fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Status {
+        let mut need = false;
         for vr in vrs {
-            if let Err(s) = self.lookup(Call::GetBoolean, *vr, VarType::Boolean) {
+            match self.lookup(Call::GetBoolean, *vr, VarType::Boolean) {
+                Ok(info) => need |= Self::needs_outputs(std::iter::once(info)),
+                Err(s) => return s,
+            }
+        }
+        if need {
+            if let Err(s) = self.refresh_outputs(Call::GetBoolean) {
                 return s;
             }
         }
