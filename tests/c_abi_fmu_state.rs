@@ -203,3 +203,31 @@ fn reset_restores_start_values_and_time_zero() {
         assert!(fmu.errors().is_empty(), "{end_state}: {:?}", fmu.logs());
     }
 }
+
+/// KNOWN GAP (reported, src/ not changed here): fmi2SetReal refuses a position start value
+/// beyond the 1e4 m box (`Plant::check_real`), but fmi2DeSerializeFMUstate/fmi2SetFMUstate
+/// accept an FMU state holding one, because `Instance::read_bytes` applies `M::check_real`
+/// to parameters only. Such a state can never be produced by the FMU (every step checks the
+/// box); restoring it leads to an fmi2Error on the next step. Run with `--ignored` to see it.
+#[test]
+#[ignore = "known gap in src/instance.rs read_bytes: check_real only for parameters"]
+fn deserialize_refuses_what_set_real_refuses() {
+    let fmu = Fmu::new();
+    let before = fmu.snapshot();
+    let s = fmu.set_real(&[vr::z], &[2e4]);
+    fmu.assert_rejected("fmi2SetReal z = 2e4", s, &["z = 20000", "|position|"], &before);
+    // Same value, patched into the serialized state of an initialized instance.
+    let fmu = Fmu::initialized();
+    let good = fmu.snapshot();
+    let glen = u16::from_le_bytes([good[6], good[7]]) as usize;
+    let z_at = 8 + glen + 46 + 8 * vr::z as usize;
+    assert_eq!(f64::from_le_bytes(good[z_at..z_at + 8].try_into().unwrap()), 0.0);
+    let mut bad = good.clone();
+    bad[z_at..z_at + 8].copy_from_slice(&2e4f64.to_le_bytes());
+    let mut slot: fmi2FMUstate = std::ptr::null_mut();
+    let st = fmu.deserialize(&bad, &mut slot);
+    if !slot.is_null() {
+        let _ = fmu.free_state(&mut slot);
+    }
+    fmu.assert_rejected("fmi2DeSerializeFMUstate with z = 2e4", st, &["z = 20000"], &good);
+}

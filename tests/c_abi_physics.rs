@@ -234,19 +234,37 @@ fn mixed_manoeuvre_matches_a_100x_finer_rk4_of_the_same_rhs() {
 
 #[test]
 fn one_step_is_ceil_h_over_max_step_rk4_substeps() {
-    // h = 2.5 ms with max_step = 1 ms: three equal RK4 sub-steps of h/3.
-    for (h, max_step, n) in [(2.5e-3, 1e-3, 3usize), (1e-2, 1e-3, 10), (1e-3, 1e-3, 1), (1e-4, 1e-3, 1), (7e-3, 2e-3, 4)] {
+    // A communication step h is ceil(h/max_step) equal RK4 sub-steps, e.g. h = 2.5 ms with
+    // max_step = 1 ms: three sub-steps of h/3. 40 steps each, against the test's own RK4.
+    for (h, max_step, n) in [
+        (2.5e-3, 1e-3, 3usize),
+        (1e-2, 1e-3, 10),
+        (1e-3, 1e-3, 1),
+        (1e-4, 1e-3, 1),
+        (7e-3, 2e-3, 4),
+        (0.1, 1e-3, 100),
+        (0.05, 0.02, 3),
+    ] {
         let fmu = manoeuvre_fmu(max_step);
         let p = params_of(&fmu);
         let mut reference = state_of(&fmu);
+        let mut one_substep = reference;
         let u = manoeuvre_input(0.0);
         fmu.set_inputs(u);
-        fmu.step_ok(0.0, h);
-        for _ in 0..n {
-            reference = my_rk4(&p, &reference, &u, h / n as f64);
+        for _ in 0..40 {
+            fmu.step_ok(fmu.time(), h);
+            for _ in 0..n {
+                reference = my_rk4(&p, &reference, &u, h / n as f64);
+            }
+            one_substep = my_rk4(&p, &one_substep, &u, h);
         }
         let (d, i) = max_abs_diff(&state_of(&fmu), &reference);
-        assert!(d <= 1e-14, "h = {h}, max_step = {max_step}: {} differs by {d:e} from {n} sub-steps", NAMES[i]);
+        assert!(d <= 1e-12, "h = {h}, max_step = {max_step}: {} differs by {d:e} from {n} sub-steps", NAMES[i]);
+        if n >= 3 && h >= 0.05 {
+            // The check is sharp enough to tell sub-stepping from a single RK4 step.
+            let (c, _) = max_abs_diff(&one_substep, &reference);
+            assert!(c > 1e3 * 1e-12, "h = {h}: single step vs {n} sub-steps differ by only {c:e}");
+        }
     }
 }
 
