@@ -442,3 +442,23 @@ impl Rng {
         lo + (hi - lo) * ((self.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// Any model of the library (added for the robustness suites tests/robust_*.rs)
+// ---------------------------------------------------------------------------------------------
+
+/// Generic helpers of the robustness suites: every model of the registry, reachable states,
+/// argument variants, a three-FMU closed loop over the C API.
+pub mod robust;
+
+impl Fmu {
+    /// Instantiate any model this library serves, by GUID, as Co-Simulation under instance name
+    /// `name` (resourceLocation NULL).
+    pub fn of(guid: &str, name: &str, logging_on: bool) -> Fmu {
+        let log = Box::new(LogSink::default());
+        let callbacks = Box::new(callbacks_for(&log));
+        let c = instantiate_raw(Some(name), f::fmi2CoSimulation, Some(guid), None, &*callbacks, logging_on);
+        assert!(!c.is_null(), "fmi2Instantiate({name}, {guid}) failed: {:?}", log.entries());
+        Fmu { c, log, callbacks }
+    }
+}
