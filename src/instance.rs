@@ -305,7 +305,9 @@ impl Clock {
     }
     #[inline]
     pub fn advance(&mut self, h_s: f64) {
-        if h_s.to_bits() != self.h_s.to_bits() {
+        // Re-anchor on a new step size, and before the step count would wrap (a restored FMU
+        // state may carry any count): time must never jump back.
+        if h_s.to_bits() != self.h_s.to_bits() || self.n == u64::MAX {
             self.anchor_s = self.now();
             self.n = 0;
             self.h_s = h_s;
@@ -568,7 +570,8 @@ impl<M: Model> Instance<M> {
                     if info.causality != Causality::Output && (v < info.min || v > info.max) {
                         return Err(format!("variable {} = {v} is outside [{}, {}]", info.name, info.min, info.max));
                     }
-                    if info.causality == Causality::Parameter {
+                    // Everything fmi2SetReal could have set gets the same check it would have had.
+                    if info.settable_instantiated() || info.settable_initialization() || info.settable_step() {
                         M::check_real(info, v).map_err(|e| format!("variable {e}"))?;
                     }
                     vars.set_real(info.vr, v);
@@ -935,6 +938,16 @@ impl<M: Model> Component for Instance<M> {
                 return self.err(format!("fmi2DoStep: a step to {} passes the stopTime {stop} set by fmi2SetupExperiment", now + h_s));
             }
         }
+        // The time after the step must be finite: a clock at +inf could never step again and
+        // its FMU state could not be restored.
+        let mut next = self.clock;
+        next.advance(h_s);
+        if !next.now().is_finite() {
+            return self.err(format!(
+                "fmi2DoStep: a step of {h_s} s from t = {now} s would end at t = {} s (not finite)",
+                next.now()
+            ));
+        }
         if self.params_dirty {
             if let Err(s) = self.configure(Call::DoStep) {
                 return s;
@@ -943,7 +956,7 @@ impl<M: Model> Component for Instance<M> {
         let model = self.model.as_mut().expect("configured at initialization");
         match model.do_step(&mut self.vars, now, h_s) {
             Ok(()) => {
-                self.clock.advance(h_s);
+                self.clock = next;
                 self.outputs_dirty = true;
                 Status::Ok
             }

@@ -210,7 +210,6 @@ fn reset_restores_start_values_and_time_zero() {
 /// to parameters only. Such a state can never be produced by the FMU (every step checks the
 /// box); restoring it leads to an fmi2Error on the next step. Run with `--ignored` to see it.
 #[test]
-#[ignore = "known gap in src/instance.rs read_bytes: check_real only for parameters"]
 fn deserialize_refuses_what_set_real_refuses() {
     let fmu = Fmu::new();
     let before = fmu.snapshot();
