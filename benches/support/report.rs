@@ -1,0 +1,82 @@
+//! Benchmark plumbing shared by the criterion benches: a short default configuration, and the
+//! ratio table (measured / baseline, both from the same run) read back from criterion's
+//! estimates after the run.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use criterion::Criterion;
+
+/// criterion's output folder: `$CARGO_TARGET_DIR/criterion`, else `<workspace>/target/criterion`.
+pub fn criterion_dir(workspace_root: &Path) -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| workspace_root.join("target"))
+        .join("criterion")
+}
+
+/// Short runs by default (2 cores, a few minutes for everything); the command line
+/// (`cargo bench -- --warm-up-time 1 --measurement-time 3 ...`) overrides.
+pub fn criterion(workspace_root: &Path) -> Criterion {
+    Criterion::default()
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(2))
+        .sample_size(20)
+        .without_plots()
+        .output_directory(&criterion_dir(workspace_root))
+        .configure_from_args()
+}
+
+/// True under `cargo bench` (criterion measures); false under `cargo test` (each benchmark
+/// runs once as a check and no estimates are written).
+pub fn measuring() -> bool {
+    let args: Vec<String> = std::env::args().collect();
+    args.iter().any(|a| a == "--bench") && !args.iter().any(|a| a == "--test")
+}
+
+/// Median point estimate [ns] of `group/id` from this run's `new/estimates.json`.
+pub fn median_ns(workspace_root: &Path, group: &str, id: &str) -> Option<f64> {
+    let path = criterion_dir(workspace_root).join(group).join(id).join("new").join("estimates.json");
+    let text = std::fs::read_to_string(path).ok()?;
+    let at = text.find("\"median\":")?;
+    let rest = &text[at..];
+    let p = rest.find("\"point_estimate\":")? + "\"point_estimate\":".len();
+    let num: String = rest[p..].chars().take_while(|c| c.is_ascii_digit() || matches!(c, '.' | 'e' | 'E' | '-' | '+')).collect();
+    num.parse().ok()
+}
+
+/// One row of the ratio table: `measured` against `baseline` (criterion ids within `group`).
+pub struct Row {
+    pub label: &'static str,
+    pub group: &'static str,
+    pub baseline: &'static str,
+    pub measured: &'static str,
+    /// e.g. "<= 1.10"; empty for none
+    pub target: &'static str,
+}
+
+fn fmt_ns(ns: f64) -> String {
+    if ns >= 1e6 {
+        format!("{:.2} ms", ns / 1e6)
+    } else if ns >= 1e3 {
+        format!("{:.2} us", ns / 1e3)
+    } else {
+        format!("{ns:.1} ns")
+    }
+}
+
+/// Print the ratio table (Markdown) for the rows whose estimates exist.
+pub fn print_ratios(workspace_root: &Path, title: &str, rows: &[Row]) {
+    println!("\n## {title}\n");
+    println!("| benchmark | baseline | baseline median | measured median | ratio | target |");
+    println!("|---|---|---|---|---|---|");
+    for r in rows {
+        let (Some(b), Some(m)) = (median_ns(workspace_root, r.group, r.baseline), median_ns(workspace_root, r.group, r.measured)) else {
+            println!("| {} | {} | (not run) | (not run) | | {} |", r.label, r.baseline, r.target);
+            continue;
+        };
+        println!("| {} | {} | {} | {} | {:.3} | {} |", r.label, r.baseline, fmt_ns(b), fmt_ns(m), m / b, r.target);
+    }
+    println!();
+}

@@ -1,0 +1,151 @@
+//! The 60 s paper scenario (improved BP, nominal plant, h = 1 ms: 60 001 communication points)
+//! through the Rust master (`CoSimulation`, the `fmi` crate's importer, the three packaged
+//! FMUs) against the plain loop `quadrotor_fmu::sim::run` (no FMI), and through the single
+//! QuadrotorClosedLoop FMU (one doStep of 60 s at control_period = 1 ms), in the same run.
+//!
+//!     cargo bench -p quadrotor-fmu-host --bench cosim [-- --warm-up-time 1 --measurement-time 3]
+//!
+//! Needs target/fmu/*.fmu (`cargo run --release -- package`); QUADROTOR_FMU_DIR overrides.
+//! FMU loading (unzip, dlopen) is outside the timed region: every iteration resets the
+//! instances, initializes them and runs the whole scenario. Prints a Markdown table of medians
+//! and ratios, and the cost per closed-loop step.
+
+use std::hint::black_box;
+use std::path::{Path, PathBuf};
+
+use criterion::{Criterion, SamplingMode};
+use quadrotor_fmu::control::Method;
+use quadrotor_fmu::sim::{self, SimConfig};
+use quadrotor_fmu_host::{CoSimulation, FmuSlave};
+
+#[path = "../../benches/support/report.rs"]
+mod report;
+
+const H: f64 = 1e-3;
+const T_END: f64 = 60.0;
+const STEPS: u64 = 60_000;
+
+const STATES: [&str; 12] = ["x", "y", "z", "phi", "theta", "psi", "x_dot", "y_dot", "z_dot", "phi_dot", "theta_dot", "psi_dot"];
+const CONTROLLER_OUT: [&str; 16] = [
+    "U1", "U2", "U3", "U4", "s_z", "s_phi", "s_theta", "s_psi", "c_z", "eps_z", "c_psi", "eps_psi", "alpha_z", "alpha_psi", "phi_d",
+    "theta_d",
+];
+const REFERENCE: [&str; 4] = ["x_d", "y_d", "z_d", "psi_d"];
+
+fn workspace() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn fmu_dir() -> PathBuf {
+    let d = std::env::var_os("QUADROTOR_FMU_DIR").map(PathBuf::from).unwrap_or_else(|| workspace().join("target/fmu"));
+    assert!(d.join("QuadrotorClosedLoop.fmu").is_file(), "{}: run `cargo run --release -- package` first", d.display());
+    d
+}
+
+/// The three FMUs wired as `paper::run_case` wires them; `record`: the same 32 channels.
+fn three_fmus(record: bool) -> CoSimulation {
+    let dir = fmu_dir();
+    let load = |model: &str, name: &str| FmuSlave::load(dir.join(format!("{model}.fmu")), name).unwrap();
+    let mut sim = CoSimulation::new(vec![
+        load("ReferenceTrajectory", &format!("trajectory_{record}")),
+        load("SmcBpController", &format!("controller_{record}")),
+        load("QuadrotorPlant", &format!("plant_{record}")),
+    ])
+    .unwrap();
+    let (t, c, p) = (format!("trajectory_{record}"), format!("controller_{record}"), format!("plant_{record}"));
+    sim.connect_matching(&t, &c).unwrap();
+    sim.connect(&p, &c, &STATES).unwrap();
+    sim.connect(&c, &p, &["U1", "U2", "U3", "U4"]).unwrap();
+    if record {
+        sim.record_all(&p, &STATES).unwrap();
+        sim.record_all(&t, &REFERENCE).unwrap();
+        sim.record_all(&c, &CONTROLLER_OUT).unwrap();
+    }
+    sim
+}
+
+/// One whole scenario on already loaded slaves: reset, initialize, 60 000 steps.
+fn run_scenario(sim: &mut CoSimulation) -> usize {
+    for s in sim.slaves_mut() {
+        s.reset().unwrap();
+    }
+    let c = sim.slaves()[1].instance_name().to_string();
+    sim.slave_mut(&c).unwrap().set_integer("method", Method::ImprovedBp.as_i32()).unwrap();
+    sim.initialize(0.0, Some(T_END)).unwrap();
+    let rec = sim.run(0.0, H, STEPS).unwrap();
+    assert_eq!(rec.len(), STEPS as usize + 1);
+    rec.len()
+}
+
+fn bench_scenario(c: &mut Criterion) {
+    let mut g = c.benchmark_group("scenario");
+    g.sampling_mode(SamplingMode::Flat);
+    g.sample_size(10);
+    let cfg = SimConfig::paper(Method::ImprovedBp, sim::plants::NOMINAL);
+    g.bench_function("sim_run", |b| {
+        b.iter(|| {
+            let mut last = 0.0;
+            let s = sim::run(black_box(&cfg), |smp| last = smp.state[2]).unwrap();
+            black_box((s, last))
+        })
+    });
+    g.bench_function("sim_run_recorded", |b| {
+        b.iter(|| {
+            let (rec, res) = sim::run_recorded(black_box(&cfg));
+            res.unwrap();
+            black_box(rec.len())
+        })
+    });
+    let mut bare = three_fmus(false);
+    g.bench_function("master_three_fmus", |b| b.iter(|| black_box(run_scenario(&mut bare))));
+    drop(bare);
+    let mut recorded = three_fmus(true);
+    g.bench_function("master_three_fmus_recorded", |b| b.iter(|| black_box(run_scenario(&mut recorded))));
+    drop(recorded);
+
+    let mut cl = FmuSlave::load(fmu_dir().join("QuadrotorClosedLoop.fmu"), "closed_loop").unwrap();
+    let state = cl.real_refs(&STATES).unwrap();
+    g.bench_function("closed_loop_fmu_one_step", |b| {
+        let mut x = [0.0; 12];
+        b.iter(|| {
+            cl.reset().unwrap();
+            cl.set_integer("method", Method::ImprovedBp.as_i32()).unwrap();
+            cl.set_real("control_period", H).unwrap();
+            cl.initialize(0.0, Some(T_END)).unwrap();
+            cl.do_step(0.0, T_END).unwrap();
+            cl.get_reals(&state, &mut x).unwrap();
+            black_box(x)
+        })
+    });
+    g.finish();
+}
+
+fn main() {
+    let root = workspace();
+    let mut c = report::criterion(&root);
+    bench_scenario(&mut c);
+    c.final_summary();
+    if report::measuring() {
+        use report::Row;
+        let row = |label, baseline, measured, target| Row { label, group: "scenario", baseline, measured, target };
+        report::print_ratios(
+            &root,
+            "60 s paper scenario, 60 001 communication points (median per scenario)",
+            &[
+                row("master, 3 FMUs, no recording", "sim_run", "master_three_fmus", "<= 1.2, <= 50 ms"),
+                row("master, 3 FMUs, 32 channels recorded", "sim_run_recorded", "master_three_fmus_recorded", "<= 1.2, <= 50 ms"),
+                row("QuadrotorClosedLoop, one 60 s doStep", "sim_run", "closed_loop_fmu_one_step", ""),
+            ],
+        );
+        for (id, what) in [
+            ("sim_run", "plain loop (sim::run)"),
+            ("master_three_fmus", "master, 3 FMUs"),
+            ("master_three_fmus_recorded", "master, 3 FMUs, recorded"),
+            ("closed_loop_fmu_one_step", "QuadrotorClosedLoop FMU"),
+        ] {
+            if let Some(ns) = report::median_ns(&root, "scenario", id) {
+                println!("{what}: {:.0} ns per closed-loop step ({:.2} ms per scenario)", ns / STEPS as f64, ns / 1e6);
+            }
+        }
+    }
+}
