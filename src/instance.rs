@@ -433,19 +433,44 @@ impl<M: Model> Instance<M> {
             return Ok(());
         }
         let t = self.clock.now();
+        // Computed on a copy and committed only if every value is finite: a host never reads a
+        // NaN or an infinity with fmi2OK, and a saved FMU state never holds one.
+        let mut vars = self.vars.clone();
         let result = if self.params_dirty || self.model.is_none() {
-            M::configure(&self.vars).and_then(|m| m.compute_outputs(&mut self.vars, t))
+            M::configure(&vars).and_then(|m| m.compute_outputs(&mut vars, t))
         } else {
             let model = self.model.as_ref().expect("configured");
-            model.compute_outputs(&mut self.vars, t)
+            model.compute_outputs(&mut vars, t)
         };
-        match result {
+        match result.and_then(|()| Self::first_non_finite(&vars, None).map_or(Ok(()), Err)) {
             Ok(()) => {
+                self.vars = vars;
                 self.outputs_dirty = false;
                 Ok(())
             }
             Err(msg) => Err(self.err(format!("{}: {msg}", call.name()))),
         }
+    }
+
+    /// A message naming the first Real variable (or internal value of `model`) that is not
+    /// finite, if any.
+    fn first_non_finite(vars: &M::Vars, model: Option<&M>) -> Option<String> {
+        for info in M::Vars::variables() {
+            if info.ty == VarType::Real {
+                let v = vars.get_real(info.vr).unwrap_or(0.0);
+                if !v.is_finite() {
+                    return Some(format!("variable {} would be {v} (not finite)", info.name));
+                }
+            }
+        }
+        if let Some(m) = model {
+            let mut internal = Vec::with_capacity(M::N_INTERNAL);
+            m.save(&mut internal);
+            if let Some((i, v)) = internal.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                return Some(format!("internal value #{i} of the model would be {v} (not finite)"));
+            }
+        }
+        None
     }
 
     fn needs_outputs(infos: impl Iterator<Item = &'static VarInfo>) -> bool {
@@ -476,9 +501,14 @@ impl<M: Model> Instance<M> {
         out.extend_from_slice(&(g.len() as u16).to_le_bytes());
         out.extend_from_slice(g);
         out.push(self.state as u8);
+        // With parameters set since the model was configured, the model is stale: every use
+        // re-configures it first (refresh_outputs, exit_initialization_mode, do_step). It is
+        // not saved: its parameters are gone, and re-building it from the new ones (which may
+        // fail a cross-parameter check) would make the state impossible to restore.
+        let model = self.model.as_ref().filter(|_| !self.params_dirty);
         let flags = (self.outputs_dirty as u8)
             | (self.params_dirty as u8) << 1
-            | (self.model.is_some() as u8) << 2
+            | (model.is_some() as u8) << 2
             | (self.stop_s.is_some() as u8) << 3;
         out.push(flags);
         for v in [self.clock.start_s, self.clock.anchor_s] {
@@ -497,7 +527,7 @@ impl<M: Model> Instance<M> {
             }
         }
         let mut internal = Vec::with_capacity(M::N_INTERNAL);
-        if let Some(m) = &self.model {
+        if let Some(m) = model {
             m.save(&mut internal);
         }
         out.extend_from_slice(&(internal.len() as u32).to_le_bytes());
@@ -612,14 +642,17 @@ impl<M: Model> Instance<M> {
         if r.pos != bytes.len() {
             return Err(format!("{} trailing bytes", bytes.len() - r.pos));
         }
-        let model = if configured {
+        let params_dirty = flags & 2 != 0;
+        // A model saved while its parameters were dirty (older writers did that) is stale:
+        // checked above for shape, then dropped, as `write_bytes` would have.
+        let model = if configured && !params_dirty {
             let mut m = M::configure(&vars)?;
             m.load(&internal)?;
             Some(m)
         } else {
             None
         };
-        if model.is_none() && !matches!(state, FmiState::Instantiated) {
+        if model.is_none() && !params_dirty && !matches!(state, FmiState::Instantiated) {
             return Err(format!("FMU state in state {state:?} has no configured model"));
         }
         Ok(Restored {
@@ -627,7 +660,7 @@ impl<M: Model> Instance<M> {
             vars,
             model,
             outputs_dirty: true,
-            params_dirty: flags & 2 != 0,
+            params_dirty,
             clock,
             stop_s: if flags & 8 != 0 { Some(stop) } else { None },
         })
@@ -953,9 +986,18 @@ impl<M: Model> Component for Instance<M> {
                 return s;
             }
         }
-        let model = self.model.as_mut().expect("configured at initialization");
-        match model.do_step(&mut self.vars, now, h_s) {
+        // The model steps a copy of the variables and of itself; the copy is committed only if
+        // the step succeeded and left every value finite. So a failed step keeps the state
+        // before it exactly (readable, restorable), whatever the model did.
+        let mut vars = self.vars.clone();
+        let mut model = self.model.clone().expect("configured at initialization");
+        let result = model
+            .do_step(&mut vars, now, h_s)
+            .and_then(|()| Self::first_non_finite(&vars, Some(&model)).map_or(Ok(()), Err));
+        match result {
             Ok(()) => {
+                self.vars = vars;
+                self.model = Some(model);
                 self.clock = next;
                 self.outputs_dirty = true;
                 Status::Ok
