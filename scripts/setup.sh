@@ -3,6 +3,8 @@
 # on a developer machine. Idempotent and fast when everything is already in place:
 #   - libclang (Debian package libclang-dev): bindgen, used by the Rust `fmi` importer crate
 #     in the integration tests, loads it at build time;
+#   - fmi-sim 0.7.0 (crates.io), a second Rust FMI host for the interop tests, built once into
+#     ~/.cache/quadrotor-fmu (the first build takes ~14 min);
 #   - .venv/ in the repository with the exact pins of requirements-test.txt (fmpy, pytest,
 #     numpy, fmu-manipulation-toolbox, pythonfmu, libcosimpy and their dependencies).
 #
@@ -65,6 +67,17 @@ command -v cargo >/dev/null 2>&1 || die "cargo not found: install the Rust toolc
 
 if [ "${1:-}" = "--rust-only" ]; then
     exit 0
+fi
+
+# --- fmi-sim (a second, independent Rust FMI host for tests/python/test_hosts_fmi_sim.py) -------
+# crates.io fmi-sim 0.7.0, built once into a cache folder outside the repository (the first build
+# compiles the arrow stack: ~14 min on two cores); later runs reuse it.
+FMI_SIM_ROOT="${QUADROTOR_FMU_CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/quadrotor-fmu}/fmi-sim-0.7.0"
+if [ -x "$FMI_SIM_ROOT/bin/fmi-sim" ]; then
+    log "fmi-sim: present ($FMI_SIM_ROOT)"
+else
+    log "fmi-sim: cargo install --locked fmi-sim --version 0.7.0 (first time only, ~14 min)"
+    cargo install --quiet --locked fmi-sim --version 0.7.0 --root "$FMI_SIM_ROOT" </dev/null
 fi
 
 # --- Python virtual environment -----------------------------------------------------------------

@@ -47,6 +47,9 @@ section "Rust tests (cargo test --release)"
 cargo test --release
 
 section "Python tests (pytest tests/python)"
+# The second Rust host installed by setup.sh; its tests must run, not skip, in this suite.
+export FMI_SIM="${QUADROTOR_FMU_CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/quadrotor-fmu}/fmi-sim-0.7.0/bin/fmi-sim"
+export QUADROTOR_REQUIRE_ALL_HOSTS=1
 set +e
 .venv/bin/python -m pytest tests/python -q
 rc=$?

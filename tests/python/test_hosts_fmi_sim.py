@@ -9,13 +9,11 @@ for one FMU, modelled on the reference fmusim). It runs
     fmpy Jacobi reference (measured 0.0, asserted <= 1e-9), hence differs from the Rust master
     exactly as the container and libcosim do (RMS path difference 46.6 um over 0..10 s).
 
-fmi-sim is NOT installed by scripts/setup.sh: `cargo install --locked fmi-sim --version 0.7.0`
-compiles a few hundred crates (the arrow stack among them): 14 min wall clock, 8.5 min CPU, on
-this machine's two (shared) cores, far over the 3 minutes a setup step may take. Install it by hand (into a folder of
-your choice, outside this repository's dependency tree):
-    cargo install --locked fmi-sim --version 0.7.0 --root ~/.local/fmi-sim
-and point the tests at it with FMI_SIM=~/.local/fmi-sim/bin/fmi-sim (or put it on PATH).
-Without it these tests are skipped, saying so.
+scripts/setup.sh installs fmi-sim once into ~/.cache/quadrotor-fmu/fmi-sim-0.7.0 (`cargo install
+--locked fmi-sim --version 0.7.0` compiles a few hundred crates, the arrow stack among them: about
+14 min on two cores the first time), and scripts/test.sh points FMI_SIM at it and sets
+QUADROTOR_REQUIRE_ALL_HOSTS=1, so in the suite these tests fail rather than skip when it is
+missing. Run alone without it (e.g. plain pytest), they are skipped, saying so.
 
 Quirks seen with 0.7.0 (not asserted, they are cosmetic): `fmi-sim -V` prints
 "Error: fmi-sim 0.7.0" and exits 1 (clap's version display surfaces as an anyhow error);
@@ -50,6 +48,8 @@ def find_fmi_sim() -> str | None:
 @pytest.fixture(scope="module")
 def fmi_sim() -> str:
     exe = find_fmi_sim()
+    if exe is None and os.environ.get("QUADROTOR_REQUIRE_ALL_HOSTS") == "1":
+        pytest.fail(f"fmi-sim not found (FMI_SIM={os.environ.get('FMI_SIM')}): scripts/setup.sh installs it", pytrace=False)
     if exe is None:
         pytest.skip(f"fmi-sim (crates.io fmi-sim 0.7.0) is not installed; scripts/setup.sh does not install "
                     f"it (a ~14 min build). To run these tests: `{INSTALL}` and set FMI_SIM=DIR/bin/fmi-sim")
