@@ -8,7 +8,7 @@
 #   - .venv/ in the repository with the exact pins of requirements-test.txt (fmpy, pytest,
 #     numpy, fmu-manipulation-toolbox, pythonfmu, libcosimpy and their dependencies).
 #
-# Usage: scripts/setup.sh [--rust-only]   (--rust-only: skip the Python virtual environment)
+# Usage: scripts/setup.sh [--rust-only]   (--rust-only: only what building needs: no fmi-sim, no .venv)
 #
 # Environment:
 #   PYTHON   the interpreter to create .venv from (default: python3; needs >= 3.11)
