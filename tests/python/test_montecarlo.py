@@ -233,7 +233,7 @@ def test_python_dash_m_on_an_embedded_cluster(config, tmp_path):
                        env=env, cwd=tmp_path, capture_output=True, text=True, timeout=120)
     assert p.returncode == 0, p.stderr
     assert "on dask LocalCluster(1 worker x 1 thread)" in p.stdout
-    assert "runs: 3/3 (100.0 %)" in p.stderr  # the progress line
+    assert "3/3" in p.stderr  # the progress line (ours, or tqdm when installed)
     cfg = mc.StudyConfig(runs=3, methods=(3,), duration=1.0, fmu=config.fmu)
     assert exact(mc.read_runs_csv(out / "runs.csv")) == exact(mc.run_study(cfg, serial=True).rows)
     p = subprocess.run([sys.executable, "-m", "quadrotor_fmu", "montecarlo", "--help"], env=env,
