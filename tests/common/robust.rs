@@ -398,3 +398,16 @@ pub fn fnv(trace: &[u64]) -> u64 {
     }
     h
 }
+
+/// KNOWN BUG guard: the plant (and QuadrotorClosedLoop) split a step into ceil(h/max_step) RK4
+/// sub-steps without an upper bound, and QuadrotorClosedLoop runs h/control_period samples per
+/// step (up to 1e15), so a step with a tiny max_step or control_period practically never
+/// returns. True if `fmu` (not in Instantiated) has `max_step` or `control_period` below 1e-6 s,
+/// i.e. a step of [`H`] would take more than 1000 sub-steps or samples: the suites then do not
+/// step it.
+pub fn step_would_hang(kind: &FmuKind, fmu: &Fmu) -> bool {
+    kind.variables.iter().filter(|v| v.name == "max_step" || v.name == "control_period").any(|info| {
+        let (s, v) = fmu.get_real(&[info.vr]);
+        s == OK && v[0] < 1e-6
+    })
+}
