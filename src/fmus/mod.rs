@@ -6,6 +6,10 @@ pub mod controller;
 pub mod plant;
 pub mod trajectory;
 
+/// Test-only model whose hooks panic on request (tests/robust_panic.rs).
+#[cfg(feature = "test-models")]
+pub mod panic_probe;
+
 use crate::instance::{Component, Instance, Logger};
 use crate::model::generated;
 
@@ -47,8 +51,19 @@ pub static REGISTRY: &[FmuKind] = &[
     kind!(quadrotor_closed_loop, closed_loop::ClosedLoop, closed_loop::DOC_HTML),
 ];
 
-/// Look a model up by its GUID.
+/// Test-only models (cargo feature `test-models`): instantiable by GUID, but not in
+/// [`REGISTRY`], so never packaged, listed or looked up by name.
+#[cfg(feature = "test-models")]
+pub static TEST_MODELS: &[&FmuKind] = &[&panic_probe::KIND];
+
+/// Look a model up by its GUID (with feature `test-models`, the test-only models too).
 pub fn by_guid(guid: &str) -> Option<&'static FmuKind> {
+    #[cfg(feature = "test-models")]
+    {
+        if let Some(k) = TEST_MODELS.iter().copied().find(|k| k.guid == guid) {
+            return Some(k);
+        }
+    }
     REGISTRY.iter().find(|k| k.guid == guid)
 }
 

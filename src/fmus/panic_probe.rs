@@ -1,0 +1,234 @@
+//! PanicProbe: a test-only model (cargo feature `test-models`, never in the default build) whose
+//! hooks panic on request, to prove that the C boundary turns every panic into fmi2Fatal.
+//!
+//! It has no modelDescription in `modelDescription/` (build.rs packages every file there): its
+//! variable table is written out here, and it is registered only in
+//! [`super::TEST_MODELS`], which `fmi2Instantiate` consults by GUID but the packager and the
+//! default registry never see.
+//!
+//! Variables: input `u`, calculated output `y = 2u + x`, state output `x` (x += u·h per step) and
+//! the tunable Integer parameter `panic_in`, which selects the hook that panics (see [`hook`]).
+#![forbid(unsafe_code)]
+
+use super::FmuKind;
+use crate::model::{Causality, Initial, Model, Start, VarInfo, VarStore, VarType, Variability};
+
+pub const MODEL_NAME: &str = "PanicProbe";
+pub const GUID: &str = "{7e57a11c-0000-4000-8000-70616e696321}";
+
+/// Value references.
+#[allow(non_upper_case_globals)]
+pub mod vr {
+    pub const u: u32 = 0;
+    pub const y: u32 = 1;
+    pub const x: u32 = 2;
+    pub const panic_in: u32 = 3;
+}
+
+/// Values of `panic_in`: which hook panics.
+pub mod hook {
+    pub const NONE: i32 = 0;
+    /// `Model::configure` (fmi2EnterInitializationMode, or the next call that re-configures).
+    pub const CONFIGURE: i32 = 1;
+    /// `Model::compute_outputs` (fmi2GetReal of `y`).
+    pub const COMPUTE_OUTPUTS: i32 = 2;
+    /// `Model::do_step` (fmi2DoStep), with a `&str` payload.
+    pub const DO_STEP: i32 = 3;
+    /// `Model::save` (fmi2GetFMUstate, and the layer's finiteness check after a step).
+    pub const SAVE: i32 = 4;
+    /// `Model::load` (fmi2SetFMUstate / fmi2DeSerializeFMUstate of a configured state).
+    pub const LOAD: i32 = 5;
+    /// `Model::check_integer`: setting `panic_in = 6` panics in that very fmi2SetInteger.
+    pub const CHECK_INTEGER: i32 = 6;
+    /// `Model::do_step` with a non-string payload (`panic_any(42)`).
+    pub const DO_STEP_ANY_PAYLOAD: i32 = 7;
+}
+
+const MD_XML: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<!-- PanicProbe: test-only model of the test-models feature; never packaged. -->
+<fmiModelDescription fmiVersion="2.0" modelName="PanicProbe" guid="{7e57a11c-0000-4000-8000-70616e696321}"/>
+"#;
+
+pub static VARIABLES: [VarInfo; 4] = [
+    VarInfo {
+        name: "u",
+        vr: vr::u,
+        ty: VarType::Real,
+        causality: Causality::Input,
+        variability: Variability::Continuous,
+        initial: Initial::None,
+        start: Start::Real(0.0),
+        min: f64::NEG_INFINITY,
+        max: f64::INFINITY,
+        unit: "",
+        description: "Input",
+        enum_items: &[],
+        depends_on_inputs: false,
+    },
+    VarInfo {
+        name: "y",
+        vr: vr::y,
+        ty: VarType::Real,
+        causality: Causality::Output,
+        variability: Variability::Continuous,
+        initial: Initial::Calculated,
+        start: Start::None,
+        min: f64::NEG_INFINITY,
+        max: f64::INFINITY,
+        unit: "",
+        description: "y = 2u + x, computed when read",
+        enum_items: &[],
+        depends_on_inputs: true,
+    },
+    VarInfo {
+        name: "x",
+        vr: vr::x,
+        ty: VarType::Real,
+        causality: Causality::Output,
+        variability: Variability::Continuous,
+        initial: Initial::Exact,
+        start: Start::Real(0.0),
+        min: f64::NEG_INFINITY,
+        max: f64::INFINITY,
+        unit: "",
+        description: "State, x += u h per step",
+        enum_items: &[],
+        depends_on_inputs: false,
+    },
+    VarInfo {
+        name: "panic_in",
+        vr: vr::panic_in,
+        ty: VarType::Integer,
+        causality: Causality::Parameter,
+        variability: Variability::Tunable,
+        initial: Initial::Exact,
+        start: Start::Integer(hook::NONE),
+        min: 0.0,
+        max: 7.0,
+        unit: "",
+        description: "Which hook panics (0 none, see panic_probe::hook)",
+        enum_items: &[],
+        depends_on_inputs: false,
+    },
+];
+
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Vars {
+    pub u: f64,
+    pub y: f64,
+    pub x: f64,
+    pub panic_in: i32,
+}
+
+impl VarStore for Vars {
+    const MODEL_NAME: &'static str = MODEL_NAME;
+    const GUID: &'static str = GUID;
+    const LOG_CATEGORIES: &'static [&'static str] = &["logStatusError", "logStatusWarning", "logAll"];
+    fn variables() -> &'static [VarInfo] {
+        &VARIABLES
+    }
+    fn get_real(&self, vr: u32) -> Option<f64> {
+        match vr {
+            vr::u => Some(self.u),
+            vr::y => Some(self.y),
+            vr::x => Some(self.x),
+            _ => None,
+        }
+    }
+    fn set_real(&mut self, vr: u32, value: f64) -> bool {
+        match vr {
+            vr::u => self.u = value,
+            vr::y => self.y = value,
+            vr::x => self.x = value,
+            _ => return false,
+        }
+        true
+    }
+    fn get_integer(&self, vr: u32) -> Option<i32> {
+        (vr == vr::panic_in).then_some(self.panic_in)
+    }
+    fn set_integer(&mut self, vr: u32, value: i32) -> bool {
+        if vr == vr::panic_in {
+            self.panic_in = value;
+        }
+        vr == vr::panic_in
+    }
+    fn get_boolean(&self, _vr: u32) -> Option<bool> {
+        None
+    }
+    fn set_boolean(&mut self, _vr: u32, _value: bool) -> bool {
+        false
+    }
+}
+
+/// The configured probe: which hook panics, and a step counter (its internal state).
+#[derive(Clone, Debug)]
+pub struct PanicProbe {
+    code: i32,
+    steps: f64,
+}
+
+impl Model for PanicProbe {
+    type Vars = Vars;
+
+    fn check_integer(info: &VarInfo, value: i32) -> Result<(), String> {
+        if info.name == "panic_in" && value == hook::CHECK_INTEGER {
+            panic!("PanicProbe: panic in check_integer (panic_in = {value})");
+        }
+        Ok(())
+    }
+
+    fn configure(v: &Vars) -> Result<Self, String> {
+        if v.panic_in == hook::CONFIGURE {
+            panic!("PanicProbe: panic in configure (panic_in = {})", v.panic_in);
+        }
+        Ok(PanicProbe { code: v.panic_in, steps: 0.0 })
+    }
+
+    fn compute_outputs(&self, v: &mut Vars, _time_s: f64) -> Result<(), String> {
+        if self.code == hook::COMPUTE_OUTPUTS {
+            panic!("PanicProbe: panic in compute_outputs");
+        }
+        v.y = 2.0 * v.u + v.x;
+        Ok(())
+    }
+
+    fn do_step(&mut self, v: &mut Vars, t_s: f64, h_s: f64) -> Result<(), String> {
+        match self.code {
+            hook::DO_STEP => panic!("PanicProbe: panic in do_step at t = {t_s} s"),
+            hook::DO_STEP_ANY_PAYLOAD => std::panic::panic_any(42_i32),
+            _ => {}
+        }
+        v.x += v.u * h_s;
+        self.steps += 1.0;
+        Ok(())
+    }
+
+    const N_INTERNAL: usize = 1;
+
+    fn save(&self, out: &mut Vec<f64>) {
+        if self.code == hook::SAVE {
+            panic!("PanicProbe: panic in save");
+        }
+        out.push(self.steps);
+    }
+
+    fn load(&mut self, values: &[f64]) -> Result<(), String> {
+        if self.code == hook::LOAD {
+            panic!("PanicProbe: panic in load");
+        }
+        self.steps = values[0];
+        Ok(())
+    }
+}
+
+/// The registry entry (in [`super::TEST_MODELS`] only).
+pub static KIND: FmuKind = FmuKind {
+    model_name: MODEL_NAME,
+    guid: GUID,
+    description: "Test-only model whose hooks panic on request (feature test-models)",
+    model_description_xml: MD_XML,
+    variables: &VARIABLES,
+    doc_html: "",
+    new_instance: super::make::<PanicProbe>,
+};
