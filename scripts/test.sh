@@ -46,6 +46,21 @@ cargo run --release -- package
 section "Rust tests (cargo test --release)"
 cargo test --release
 
+# The panic boundary needs the test-only model PanicProbe (cargo feature test-models). It is
+# built in its own target directory: the library built with the feature must never replace
+# target/release/libquadrotor_fmu.so, which is what gets packaged into the FMUs.
+section "Rust panic tests (cargo test --features test-models --test robust_panic)"
+CARGO_TARGET_DIR="$ROOT/target/test-models" cargo test --release -p quadrotor-fmu --features test-models --test robust_panic
+
+# Memory check smoke run (N=5 cycles; scripts/valgrind.sh without an argument is the full
+# 200-cycle check). CI machines have valgrind; without it the step is skipped with a note.
+section "valgrind memcheck smoke (scripts/valgrind.sh 5)"
+if command -v valgrind >/dev/null 2>&1; then
+    bash scripts/valgrind.sh 5
+else
+    echo "valgrind not installed: memcheck smoke skipped"
+fi
+
 section "Python tests (pytest tests/python)"
 # The second Rust host installed by setup.sh; its tests must run, not skip, in this suite.
 export FMI_SIM="${QUADROTOR_FMU_CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/quadrotor-fmu}/fmi-sim-0.7.0/bin/fmi-sim"
