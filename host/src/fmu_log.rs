@@ -13,7 +13,7 @@
 //! If the application already installed another logger, that logger gets the records instead and
 //! errors carry no FMU message.
 
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 use std::collections::HashMap;
 use std::sync::OnceLock;
 
@@ -52,6 +52,15 @@ struct Sink {
 
 thread_local! {
     static SINKS: RefCell<HashMap<String, Sink>> = RefCell::new(HashMap::new());
+    /// How many records were routed to a pending buffer on this thread, ever: a slave whose last
+    /// look saw the same count has nothing to drain (the hot path skips the map lookup).
+    static ROUTED: Cell<u64> = const { Cell::new(0) };
+}
+
+/// The number of records routed to pending buffers on this thread so far.
+#[inline]
+pub(crate) fn routed_count() -> u64 {
+    ROUTED.with(Cell::get)
 }
 
 /// Most messages kept per pending buffer (a slave drains it after every call).
@@ -87,6 +96,7 @@ impl log::Log for CaptureLogger {
                     }
                     if sink.pending.len() < MAX_PENDING {
                         sink.pending.push(FmuLogRecord { status, message: message.clone() });
+                        let _ = ROUTED.try_with(|n| n.set(n.get().wrapping_add(1)));
                     }
                     true
                 })

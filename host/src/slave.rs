@@ -368,6 +368,7 @@ impl Fmu {
             name: instance_name.to_string(),
             history: VecDeque::new(),
             scratch: Vec::new(),
+            drained_at: fmu_log::routed_count(),
         };
         slave.keep(log);
         Ok(slave)
@@ -483,6 +484,8 @@ pub struct FmuSlave {
     name: String,
     history: VecDeque<FmuLogRecord>,
     scratch: Vec<FmuLogRecord>,
+    /// [`fmu_log::routed_count`] when this slave last drained its messages.
+    drained_at: u64,
 }
 
 impl std::fmt::Debug for FmuSlave {
@@ -572,7 +575,12 @@ impl FmuSlave {
         r: std::result::Result<Fmi2Res, Fmi2Error>,
     ) -> Result<()> {
         let status = status_of(r);
-        fmu_log::drain_into(&self.name, &mut self.scratch);
+        // Nothing was logged on this thread since the last drain: skip the lookup.
+        let routed = fmu_log::routed_count();
+        if routed != self.drained_at {
+            fmu_log::drain_into(&self.name, &mut self.scratch);
+            self.drained_at = routed;
+        }
         let log = if self.scratch.is_empty() { Vec::new() } else { std::mem::take(&mut self.scratch) };
         match status {
             None => {
