@@ -435,6 +435,9 @@ fn process(path: &Path, out_dir: &Path, rs: &mut String) {
     writeln!(rs, "        const GUID: &'static str = GUID;").unwrap();
     writeln!(rs, "        const LOG_CATEGORIES: &'static [&'static str] = LOG_CATEGORIES;").unwrap();
     writeln!(rs, "        fn variables() -> &'static [VarInfo] {{ &VARIABLES }}").unwrap();
+    // Every Real finite, as one branch-free expression (checked after every step).
+    let reals: Vec<String> = vars.iter().filter(|v| v.ty == "Real").map(|v| format!("self.{}.is_finite()", v.name)).collect();
+    writeln!(rs, "        #[inline] fn reals_finite(&self) -> bool {{ true {} }}", reals.iter().map(|r| format!("& {r}")).collect::<String>()).unwrap();
     for (kind, t, tys) in [("real", "f64", &["Real"][..]), ("integer", "i32", &["Integer", "Enumeration"][..]), ("boolean", "bool", &["Boolean"][..])] {
         writeln!(rs, "        #[inline] fn get_{kind}(&self, vr: u32) -> Option<{t}> {{ match vr {{").unwrap();
         for v in vars.iter().filter(|v| tys.contains(&v.ty)) {

@@ -341,6 +341,9 @@ pub struct Instance<M: Model> {
     outputs_dirty: bool,
     clock: Clock,
     stop_s: Option<f64>,
+    /// Reused buffer for the model's internal values in the finiteness check of a step
+    /// (allocated once, at instantiation: stepping allocates nothing).
+    internal: Vec<f64>,
 }
 
 impl<M: Model> Instance<M> {
@@ -356,6 +359,7 @@ impl<M: Model> Instance<M> {
             outputs_dirty: true,
             clock: Clock::new(0.0),
             stop_s: None,
+            internal: Vec::with_capacity(M::N_INTERNAL),
         }
     }
 
@@ -364,6 +368,7 @@ impl<M: Model> Instance<M> {
         &self.vars
     }
 
+    #[cold]
     fn err(&self, msg: String) -> Status {
         self.log(Status::Error, &msg);
         Status::Error
@@ -382,20 +387,32 @@ impl<M: Model> Instance<M> {
         }
     }
 
+    // The per-value checks below run for every value of every get/set call (the hot path of a
+    // co-simulation): the fast path is inlined, the refusals are out of line.
+    #[inline]
     fn lookup(&self, call: Call, vr: u32, ty: VarType) -> Result<&'static VarInfo, Status> {
         match M::Vars::info(vr) {
-            None => Err(self.err(format!("{}: unknown value reference {vr}", call.name()))),
-            Some(info) if info.ty != ty => Err(self.err(format!(
+            Some(info) if info.ty == ty => Ok(info),
+            found => Err(self.lookup_failed(call, vr, ty, found)),
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn lookup_failed(&self, call: Call, vr: u32, ty: VarType, found: Option<&VarInfo>) -> Status {
+        match found {
+            None => self.err(format!("{}: unknown value reference {vr}", call.name())),
+            Some(info) => self.err(format!(
                 "{}: variable {} (value reference {vr}) is of type {:?}, not {:?}",
                 call.name(),
                 info.name,
                 info.ty,
                 ty
-            ))),
-            Some(info) => Ok(info),
+            )),
         }
     }
 
+    #[inline]
     fn check_settable(&self, call: Call, info: &VarInfo) -> Result<(), Status> {
         let ok = match self.state {
             FmiState::Instantiated => info.settable_instantiated(),
@@ -406,15 +423,34 @@ impl<M: Model> Instance<M> {
         if ok {
             Ok(())
         } else {
-            Err(self.err(format!(
-                "{}: variable {} (causality {:?}, variability {:?}) cannot be set in state {:?}",
-                call.name(),
-                info.name,
-                info.causality,
-                info.variability,
-                self.state
-            )))
+            Err(self.not_settable(call, info))
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn real_rejected(&self, info: &VarInfo, v: f64) -> Status {
+        if !v.is_finite() {
+            self.err(format!("fmi2SetReal: variable {} = {v} rejected: the value must be finite", info.name))
+        } else {
+            self.err(format!(
+                "fmi2SetReal: variable {} = {v} rejected: outside its declared range [{}, {}]",
+                info.name, info.min, info.max
+            ))
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn not_settable(&self, call: Call, info: &VarInfo) -> Status {
+        self.err(format!(
+            "{}: variable {} (causality {:?}, variability {:?}) cannot be set in state {:?}",
+            call.name(),
+            info.name,
+            info.causality,
+            info.variability,
+            self.state
+        ))
     }
 
     fn mark_set(&mut self, info: &VarInfo) {
@@ -433,41 +469,51 @@ impl<M: Model> Instance<M> {
             return Ok(());
         }
         let t = self.clock.now();
-        // Computed on a copy and committed only if every value is finite: a host never reads a
-        // NaN or an infinity with fmi2OK, and a saved FMU state never holds one.
-        let mut vars = self.vars.clone();
+        // Committed only if every value is finite: a host never reads a NaN or an infinity with
+        // fmi2OK, and a saved FMU state never holds one. Computed in place with a backup (one
+        // copy), restored on failure.
+        let backup = self.vars.clone();
         let result = if self.params_dirty || self.model.is_none() {
-            M::configure(&vars).and_then(|m| m.compute_outputs(&mut vars, t))
+            M::configure(&self.vars).and_then(|m| m.compute_outputs(&mut self.vars, t))
         } else {
             let model = self.model.as_ref().expect("configured");
-            model.compute_outputs(&mut vars, t)
+            model.compute_outputs(&mut self.vars, t)
         };
-        match result.and_then(|()| Self::first_non_finite(&vars, None).map_or(Ok(()), Err)) {
+        match result.and_then(|()| Self::first_non_finite(&self.vars, None, &mut self.internal).map_or(Ok(()), Err)) {
             Ok(()) => {
-                self.vars = vars;
                 self.outputs_dirty = false;
                 Ok(())
             }
-            Err(msg) => Err(self.err(format!("{}: {msg}", call.name()))),
+            Err(msg) => {
+                self.vars = backup;
+                Err(self.err(format!("{}: {msg}", call.name())))
+            }
         }
     }
 
     /// A message naming the first Real variable (or internal value of `model`) that is not
-    /// finite, if any.
-    fn first_non_finite(vars: &M::Vars, model: Option<&M>) -> Option<String> {
-        for info in M::Vars::variables() {
-            if info.ty == VarType::Real {
-                let v = vars.get_real(info.vr).unwrap_or(0.0);
-                if !v.is_finite() {
-                    return Some(format!("variable {} would be {v} (not finite)", info.name));
+    /// finite, if any. `internal` is scratch space for the model's values (reused: no
+    /// allocation once it has `M::N_INTERNAL` capacity).
+    #[inline]
+    fn first_non_finite(vars: &M::Vars, model: Option<&M>, internal: &mut Vec<f64>) -> Option<String> {
+        // The common case in one straight-line test; the search names the culprit.
+        if !vars.reals_finite() {
+            for info in M::Vars::variables() {
+                if info.ty == VarType::Real {
+                    let v = vars.get_real(info.vr).unwrap_or(0.0);
+                    if !v.is_finite() {
+                        return Some(format!("variable {} would be {v} (not finite)", info.name));
+                    }
                 }
             }
         }
         if let Some(m) = model {
-            let mut internal = Vec::with_capacity(M::N_INTERNAL);
-            m.save(&mut internal);
-            if let Some((i, v)) = internal.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-                return Some(format!("internal value #{i} of the model would be {v} (not finite)"));
+            if M::N_INTERNAL > 0 {
+                internal.clear();
+                m.save(internal);
+                if let Some((i, v)) = internal.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                    return Some(format!("internal value #{i} of the model would be {v} (not finite)"));
+                }
             }
         }
         None
@@ -876,6 +922,7 @@ impl<M: Model> Component for Instance<M> {
 
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
         // Validate everything first: a rejected call changes nothing.
+        let mut any_parameter = false;
         for (vr, v) in vrs.iter().zip(values) {
             let info = match self.lookup(Call::SetReal, *vr, VarType::Real) {
                 Ok(i) => i,
@@ -884,22 +931,22 @@ impl<M: Model> Component for Instance<M> {
             if let Err(s) = self.check_settable(Call::SetReal, info) {
                 return s;
             }
-            if !v.is_finite() {
-                return self.err(format!("fmi2SetReal: variable {} = {v} rejected: the value must be finite", info.name));
-            }
-            if *v < info.min || *v > info.max {
-                return self.err(format!(
-                    "fmi2SetReal: variable {} = {v} rejected: outside its declared range [{}, {}]",
-                    info.name, info.min, info.max
-                ));
+            // One test for the accepted case (NaN fails every comparison).
+            if !(v.is_finite() && *v >= info.min && *v <= info.max) {
+                return self.real_rejected(info, *v);
             }
             if let Err(msg) = M::check_real(info, *v) {
                 return self.err(format!("fmi2SetReal: {msg}"));
             }
+            any_parameter |= info.causality == Causality::Parameter;
         }
         for (vr, v) in vrs.iter().zip(values) {
             self.vars.set_real(*vr, *v);
-            self.mark_set(M::Vars::info(*vr).expect("checked"));
+        }
+        // As `mark_set` on each variable, once.
+        if !vrs.is_empty() && !values.is_empty() {
+            self.outputs_dirty = true;
+            self.params_dirty |= any_parameter;
         }
         Status::Ok
     }
@@ -986,23 +1033,22 @@ impl<M: Model> Component for Instance<M> {
                 return s;
             }
         }
-        // The model steps a copy of the variables and of itself; the copy is committed only if
-        // the step succeeded and left every value finite. So a failed step keeps the state
-        // before it exactly (readable, restorable), whatever the model did.
-        let mut vars = self.vars.clone();
-        let mut model = self.model.clone().expect("configured at initialization");
+        // The step is kept only if it succeeded and left every value finite; otherwise the
+        // variables and the model are restored from a backup (one copy each). So a failed step
+        // keeps the state before it exactly (readable, restorable), whatever the model did.
+        let backup = (self.vars.clone(), self.model.clone());
+        let model = self.model.as_mut().expect("configured at initialization");
         let result = model
-            .do_step(&mut vars, now, h_s)
-            .and_then(|()| Self::first_non_finite(&vars, Some(&model)).map_or(Ok(()), Err));
+            .do_step(&mut self.vars, now, h_s)
+            .and_then(|()| Self::first_non_finite(&self.vars, Some(model), &mut self.internal).map_or(Ok(()), Err));
         match result {
             Ok(()) => {
-                self.vars = vars;
-                self.model = Some(model);
                 self.clock = next;
                 self.outputs_dirty = true;
                 Status::Ok
             }
             Err(msg) => {
+                (self.vars, self.model) = backup;
                 let s = self.err(format!("fmi2DoStep: step from t = {now} s with h = {h_s} s failed: {msg}"));
                 self.state = FmiState::Error;
                 s

@@ -106,6 +106,11 @@ pub trait VarStore: Clone + Default + Send + std::fmt::Debug + 'static {
     fn info(vr: u32) -> Option<&'static VarInfo> {
         Self::variables().get(vr as usize)
     }
+
+    /// True when every Real variable is finite (build.rs generates a straight-line version).
+    fn reals_finite(&self) -> bool {
+        Self::variables().iter().all(|i| i.ty != VarType::Real || self.get_real(i.vr).is_none_or(f64::is_finite))
+    }
 }
 
 /// A model driven by the generic FMI layer.
