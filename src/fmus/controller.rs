@@ -8,7 +8,7 @@
 use crate::control::{Controller, ControllerConfig, Method, NominalParams, SmcParams, TuningParams};
 use crate::dynamics::State;
 use crate::model::generated::smc_bp_controller::Vars;
-use crate::model::{require_positive, Model, VarInfo};
+use crate::model::{require_positive, Causality, Model, VarInfo};
 use crate::trajectory::Reference;
 
 #[derive(Clone, Debug)]
@@ -79,20 +79,31 @@ fn in_range(info: &VarInfo, value: f64, ok: bool, what: &str) -> Result<(), Stri
     }
 }
 
+/// The per-variable checks of the parameters (and start values) beyond the layer's.
+fn check_parameter(info: &VarInfo, v: f64) -> Result<(), String> {
+    match info.name {
+        "m" | "l" | "Ix" | "Iy" | "Iz" | "g" | "d" | "c4" | "c8" | "alpha_z0" | "alpha_psi0" => require_positive(info, v),
+        "beta_z" | "beta_psi" | "beta_phi" | "beta_theta" | "eps_phi" | "eps_theta" => in_range(info, v, v >= 0.0, ">= 0"),
+        "eta" => in_range(info, v, (0.0..1.0).contains(&v), "in [0, 1)"),
+        "k_dec" => in_range(info, v, v > 0.0 && v < 1.0, "in (0, 1)"),
+        "k_inc" => in_range(info, v, v >= 1.0, ">= 1"),
+        "alpha_max" => in_range(info, v, v >= 1.0, ">= 1"),
+        "thrust_floor" => in_range(info, v, v > 0.0 && v <= 1.0, "in (0, 1]"),
+        _ => Ok(()),
+    }
+}
+
 impl Model for SmcBpControllerFmu {
     type Vars = Vars;
 
+    #[inline]
     fn check_real(info: &VarInfo, v: f64) -> Result<(), String> {
-        match info.name {
-            "m" | "l" | "Ix" | "Iy" | "Iz" | "g" | "d" | "c4" | "c8" | "alpha_z0" | "alpha_psi0" => require_positive(info, v),
-            "beta_z" | "beta_psi" | "beta_phi" | "beta_theta" | "eps_phi" | "eps_theta" => in_range(info, v, v >= 0.0, ">= 0"),
-            "eta" => in_range(info, v, (0.0..1.0).contains(&v), "in [0, 1)"),
-            "k_dec" => in_range(info, v, v > 0.0 && v < 1.0, "in (0, 1)"),
-            "k_inc" => in_range(info, v, v >= 1.0, ">= 1"),
-            "alpha_max" => in_range(info, v, v >= 1.0, ">= 1"),
-            "thrust_floor" => in_range(info, v, v > 0.0 && v <= 1.0, "in (0, 1]"),
-            _ => Ok(()),
+        // No input has a check beyond the layer's (finite, within its declared range): skip the
+        // name match on the hot path (every input is set at every communication point).
+        if info.causality == Causality::Input {
+            return Ok(());
         }
+        check_parameter(info, v)
     }
 
     fn configure(v: &Vars) -> Result<Self, String> {

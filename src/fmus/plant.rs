@@ -4,7 +4,7 @@
 
 use crate::dynamics::{self, PlantParams, State};
 use crate::model::generated::quadrotor_plant::Vars;
-use crate::model::{require_positive, Model, VarInfo};
+use crate::model::{require_positive, Causality, Model, VarInfo};
 
 /// The configured plant: its parameters, fixed after initialization.
 #[derive(Clone, Debug)]
@@ -40,19 +40,30 @@ impl Plant {
     }
 }
 
+/// The per-variable checks of the parameters (and start values) beyond the layer's.
+fn check_parameter(info: &VarInfo, value: f64) -> Result<(), String> {
+    match info.name {
+        "m" | "l" | "Ix" | "Iy" | "Iz" | "g" | "d" | "k" | "max_step" => require_positive(info, value),
+        "x" | "y" | "z" if value.abs() > dynamics::POSITION_LIMIT_M => Err(format!(
+            "{} = {value} is invalid: |position| must be <= {} m",
+            info.name,
+            dynamics::POSITION_LIMIT_M
+        )),
+        _ => Ok(()),
+    }
+}
+
 impl Model for Plant {
     type Vars = Vars;
 
+    #[inline]
     fn check_real(info: &VarInfo, value: f64) -> Result<(), String> {
-        match info.name {
-            "m" | "l" | "Ix" | "Iy" | "Iz" | "g" | "d" | "k" | "max_step" => require_positive(info, value),
-            "x" | "y" | "z" if value.abs() > dynamics::POSITION_LIMIT_M => Err(format!(
-                "{} = {value} is invalid: |position| must be <= {} m",
-                info.name,
-                dynamics::POSITION_LIMIT_M
-            )),
-            _ => Ok(()),
+        // No input has a check beyond the layer's (finite, within its declared range): skip the
+        // name match on the hot path (every input is set at every communication point).
+        if info.causality == Causality::Input {
+            return Ok(());
         }
+        check_parameter(info, value)
     }
 
     fn configure(v: &Vars) -> Result<Self, String> {
