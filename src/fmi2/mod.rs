@@ -352,11 +352,20 @@ pub unsafe extern "C" fn fmi2GetBoolean(c: fmi2Component, vr: *const fmi2ValueRe
         let (Some(vrs), Some(out)) = (unsafe { slice(vr, nvr) }, unsafe { slice_mut(value, nvr) }) else {
             return null_arg(comp, Call::GetBoolean, "vr or value");
         };
-        let mut tmp = vec![false; vrs.len()];
-        let s = comp.get_boolean(vrs, &mut tmp);
+        // fmi2Boolean is an int: convert through a buffer, on the stack for up to 64 values
+        // (the hot path allocates nothing).
+        let mut stack = [false; 64];
+        let mut heap = Vec::new();
+        let tmp: &mut [bool] = if vrs.len() <= stack.len() {
+            &mut stack[..vrs.len()]
+        } else {
+            heap.resize(vrs.len(), false);
+            &mut heap
+        };
+        let s = comp.get_boolean(vrs, tmp);
         if s == Status::Ok {
-            for (o, b) in out.iter_mut().zip(tmp) {
-                *o = if b { fmi2True } else { fmi2False };
+            for (o, b) in out.iter_mut().zip(tmp.iter()) {
+                *o = if *b { fmi2True } else { fmi2False };
             }
         }
         s
@@ -403,8 +412,19 @@ pub unsafe extern "C" fn fmi2SetBoolean(c: fmi2Component, vr: *const fmi2ValueRe
         let (Some(vrs), Some(vals)) = (unsafe { slice(vr, nvr) }, unsafe { slice(value, nvr) }) else {
             return null_arg(comp, Call::SetBoolean, "vr or value");
         };
-        let b: Vec<bool> = vals.iter().map(|v| *v != fmi2False).collect();
-        comp.set_boolean(vrs, &b)
+        // As in fmi2GetBoolean: a stack buffer for up to 64 values.
+        let mut stack = [false; 64];
+        let heap: Vec<bool>;
+        let b: &[bool] = if vals.len() <= stack.len() {
+            for (d, v) in stack.iter_mut().zip(vals) {
+                *d = *v != fmi2False;
+            }
+            &stack[..vals.len()]
+        } else {
+            heap = vals.iter().map(|v| *v != fmi2False).collect();
+            &heap
+        };
+        comp.set_boolean(vrs, b)
     })
 }
 
