@@ -4,15 +4,16 @@
 //!
 //!     cargo bench --bench fmu_c_abi [-- --warm-up-time 1 --measurement-time 3]
 //!
-//! Prints a Markdown table of medians and ratios (measured / direct) at the end.
-//!
-//! - plant: `fmi2DoStep(h = 1 ms)` vs `dynamics::advance` (same state, same input; a spinning
-//!   hover so the state stays bounded); also set U1..U4 + doStep + get the 12 states;
+//! - plant: `fmi2DoStep(h = 1 ms)` vs `dynamics::advance` (same state, same input, parameters
+//!   as run-time values; a spinning hover so the state stays bounded); also set U1..U4 + doStep
+//!   + get the 12 states;
 //! - controller: set its 30 inputs + get U1..U4 + doStep vs `Controller::output` + `step`;
 //! - trajectory: doStep + get its 18 outputs vs `Trajectory::update`.
 //!
 //! Each timed batch restarts at t = 0 every 60 000 steps (the paper scenario's length), outside
-//! the timed region, on both sides.
+//! the timed region, on both sides. At the end two tables are printed: criterion's medians and
+//! their ratios, and ratios measured interleaved (baseline and FMU back to back, many rounds,
+//! median ratio), which is the robust figure on a shared machine.
 
 use std::hint::black_box;
 use std::path::Path;
@@ -22,6 +23,7 @@ use criterion::Criterion;
 use quadrotor_fmu::control::{Controller, ControllerConfig, Method};
 use quadrotor_fmu::dynamics::{self, idx, PlantParams, State};
 use quadrotor_fmu::model::generated::{quadrotor_plant as qp, reference_trajectory as rt, smc_bp_controller as sc};
+use quadrotor_fmu::model::Causality;
 use quadrotor_fmu::sim::{self, SimConfig};
 use quadrotor_fmu::trajectory::{Reference, Trajectory};
 
@@ -29,6 +31,8 @@ use quadrotor_fmu::trajectory::{Reference, Trajectory};
 mod capi;
 #[path = "support/report.rs"]
 mod report;
+
+use report::Routine;
 
 const H: f64 = 1e-3;
 const RESTART: u64 = 60_000;
@@ -39,7 +43,7 @@ fn root() -> &'static Path {
 
 /// Time `iters` calls of `step(state, k)`, k = 0.. restarting (untimed `restart(state)`)
 /// every RESTART steps.
-fn timed<S>(iters: u64, state: &mut S, mut restart: impl FnMut(&mut S), mut step: impl FnMut(&mut S, u64)) -> Duration {
+fn timed<S>(iters: u64, state: &mut S, restart: &mut impl FnMut(&mut S), step: &mut impl FnMut(&mut S, u64)) -> Duration {
     let mut total = Duration::ZERO;
     let mut left = iters;
     while left > 0 {
@@ -53,6 +57,15 @@ fn timed<S>(iters: u64, state: &mut S, mut restart: impl FnMut(&mut S), mut step
         left -= n;
     }
     total
+}
+
+/// A [`Routine`] owning its state.
+fn routine<'a, S: 'a>(
+    mut state: S,
+    mut restart: impl FnMut(&mut S) + 'a,
+    mut step: impl FnMut(&mut S, u64) + 'a,
+) -> Routine<'a> {
+    Box::new(move |iters| timed(iters, &mut state, &mut restart, &mut step))
 }
 
 const PLANT_STATE: [u32; 12] = [
@@ -81,86 +94,39 @@ fn plant_start() -> (State, [f64; 4]) {
     (x, [p.m_kg * p.g, 0.0, 0.0, 0.0])
 }
 
-fn bench_plant(c: &mut Criterion) {
-    let mut g = c.benchmark_group("plant");
-    let p = PlantParams::TABLE1;
+fn plant_direct() -> Routine<'static> {
     let (x0, u) = plant_start();
-    g.bench_function("direct_advance", |b| {
-        // Parameters, step and sub-step as run-time values (as the FMU has them), not constants
-        // the compiler could fold into the integrator.
-        let (p, h, max_step) = (black_box(p), black_box(H), black_box(H));
-        let mut x = x0;
-        b.iter_custom(|iters| {
-            timed(iters, &mut x, |x| *x = x0, |x, k| {
-                dynamics::advance(&p, black_box(x), black_box(&u), k as f64 * h, h, max_step).unwrap();
-            })
-        })
-    });
-    let mut fmu = capi::Instance::new(qp::GUID, "plant");
-    let restart = |fmu: &mut capi::Instance| {
-        fmu.reset_to_instantiated();
-        fmu.set_real(&PLANT_STATE, x0.as_slice());
-        fmu.set_real(&PLANT_U, &u);
-        fmu.initialize();
-    };
-    g.bench_function("c_abi_do_step", |b| {
-        b.iter_custom(|iters| {
-            let fmu = &mut fmu;
-            let mut t = 0.0;
-            let mut total = Duration::ZERO;
-            let mut left = iters;
-            while left > 0 {
-                let n = left.min(RESTART);
-                restart(fmu);
-                let t0 = Instant::now();
-                for k in 0..n {
-                    t = k as f64 * H;
-                    fmu.do_step_at(black_box(t), H);
-                }
-                total += t0.elapsed();
-                left -= n;
-            }
-            black_box(t);
-            total
-        })
-    });
-    g.bench_function("c_abi_set_step_get", |b| {
-        b.iter_custom(|iters| {
-            let fmu = &mut fmu;
-            let mut out = [0.0; 12];
-            let mut total = Duration::ZERO;
-            let mut left = iters;
-            while left > 0 {
-                let n = left.min(RESTART);
-                restart(fmu);
-                let t0 = Instant::now();
-                for k in 0..n {
-                    fmu.set_real(&PLANT_U, black_box(&u));
-                    fmu.do_step_at(k as f64 * H, H);
-                    fmu.get_real(&PLANT_STATE, &mut out);
-                    black_box(&out);
-                }
-                total += t0.elapsed();
-                left -= n;
-            }
-            total
-        })
-    });
-    g.finish();
+    // Parameters, step and sub-step as run-time values (as the FMU has them), not constants the
+    // compiler could fold into the integrator.
+    let (p, h, max_step) = (black_box(PlantParams::TABLE1), black_box(H), black_box(H));
+    routine(x0, move |x| *x = x0, move |x, k| {
+        dynamics::advance(&p, black_box(x), black_box(&u), k as f64 * h, h, max_step).unwrap();
+    })
 }
 
-/// The controller's 30 inputs in declaration order (12 measured states, then the reference).
-fn controller_inputs() -> Vec<u32> {
-    sc::VARIABLES.iter().filter(|v| v.causality == quadrotor_fmu::model::Causality::Input).map(|v| v.vr).collect()
-}
-
-fn input_values(r: &Reference, x: &State) -> Vec<f64> {
-    let mut v: Vec<f64> = x.iter().copied().collect();
-    v.extend_from_slice(&r.x);
-    v.extend_from_slice(&r.y);
-    v.extend_from_slice(&r.z);
-    v.extend_from_slice(&r.psi);
-    v
+fn plant_fmu(set_and_get: bool) -> Routine<'static> {
+    let (x0, u) = plant_start();
+    let fmu = capi::Instance::new(qp::GUID, if set_and_get { "plant_sg" } else { "plant" });
+    let mut out = [0.0; 12];
+    routine(
+        fmu,
+        move |fmu| {
+            fmu.reset_to_instantiated();
+            fmu.set_real(&PLANT_STATE, x0.as_slice());
+            fmu.set_real(&PLANT_U, &u);
+            fmu.initialize();
+        },
+        move |fmu, k| {
+            if set_and_get {
+                fmu.set_real(&PLANT_U, black_box(&u));
+                fmu.do_step_at(k as f64 * H, H);
+                fmu.get_real(&PLANT_STATE, &mut out);
+                black_box(&out);
+            } else {
+                fmu.do_step_at(black_box(k as f64 * H), H);
+            }
+        },
+    )
 }
 
 /// A realistic sample: the paper run (improved BP, nominal plant) at t = 15 s, mid-move.
@@ -171,105 +137,124 @@ fn sample_at_15s() -> (Reference, State) {
     last.unwrap()
 }
 
-fn bench_controller(c: &mut Criterion) {
-    let mut g = c.benchmark_group("controller");
+fn controller_direct() -> Routine<'static> {
     let (r, x) = sample_at_15s();
-    let cfg = black_box(ControllerConfig::paper(Method::ImprovedBp));
-    g.bench_function("direct_output_step", |b| {
-        let mut ctl = Controller::new(cfg).unwrap();
-        b.iter_custom(|iters| {
-            timed(iters, &mut ctl, |ctl| ctl.reset(), |ctl, _| {
-                let o = ctl.output(black_box(&r), black_box(&x)).unwrap();
-                ctl.step(&r, &x).unwrap();
-                black_box(o.u);
-            })
-        })
-    });
-    let vrs = controller_inputs();
-    let vals = input_values(&r, &x);
-    assert_eq!(vrs.len(), 30);
-    assert_eq!(vrs.len(), vals.len());
-    let u_vrs = [sc::vr::U1, sc::vr::U2, sc::vr::U3, sc::vr::U4];
-    let mut fmu = capi::Instance::new(sc::GUID, "controller");
-    g.bench_function("c_abi_set_get_step", |b| {
-        let mut u = [0.0; 4];
-        b.iter_custom(|iters| {
-            let fmu = &mut fmu;
-            let mut total = Duration::ZERO;
-            let mut left = iters;
-            while left > 0 {
-                let n = left.min(RESTART);
-                fmu.reset();
-                let t0 = Instant::now();
-                for k in 0..n {
-                    fmu.set_real(&vrs, black_box(&vals));
-                    fmu.get_real(&u_vrs, &mut u);
-                    fmu.do_step_at(k as f64 * H, H);
-                    black_box(&u);
-                }
-                total += t0.elapsed();
-                left -= n;
-            }
-            total
-        })
-    });
-    g.finish();
+    let ctl = Controller::new(black_box(ControllerConfig::paper(Method::ImprovedBp))).unwrap();
+    routine(ctl, |ctl| ctl.reset(), move |ctl, _| {
+        let o = ctl.output(black_box(&r), black_box(&x)).unwrap();
+        ctl.step(&r, &x).unwrap();
+        black_box(o.u);
+    })
 }
 
-fn bench_trajectory(c: &mut Criterion) {
-    let mut g = c.benchmark_group("trajectory");
+fn controller_fmu() -> Routine<'static> {
+    let (r, x) = sample_at_15s();
+    // The 30 inputs in declaration order: the 12 measured states, then the reference.
+    let vrs: Vec<u32> = sc::VARIABLES.iter().filter(|v| v.causality == Causality::Input).map(|v| v.vr).collect();
+    let mut vals: Vec<f64> = x.iter().copied().collect();
+    for part in [&r.x[..], &r.y[..], &r.z[..], &r.psi[..]] {
+        vals.extend_from_slice(part);
+    }
+    assert_eq!((vrs.len(), vals.len()), (30, 30));
+    let u_vrs = [sc::vr::U1, sc::vr::U2, sc::vr::U3, sc::vr::U4];
+    let mut u = [0.0; 4];
+    routine(capi::Instance::new(sc::GUID, "controller"), |fmu| fmu.reset(), move |fmu, k| {
+        fmu.set_real(&vrs, black_box(&vals));
+        fmu.get_real(&u_vrs, &mut u);
+        fmu.do_step_at(k as f64 * H, H);
+        black_box(&u);
+    })
+}
+
+fn trajectory_direct() -> Routine<'static> {
     let traj = black_box(Trajectory::table3());
-    g.bench_function("direct_update", |b| {
-        b.iter_custom(|iters| {
-            timed(iters, &mut (), |_| {}, |_, k| {
-                black_box(traj.update(black_box((k + 1) as f64 * H)));
-            })
-        })
-    });
-    let outs: Vec<u32> = rt::VARIABLES.iter().filter(|v| v.causality == quadrotor_fmu::model::Causality::Output).map(|v| v.vr).collect();
+    routine((), |_| {}, move |_, k| {
+        black_box(traj.update(black_box((k + 1) as f64 * H)));
+    })
+}
+
+fn trajectory_fmu() -> Routine<'static> {
+    let outs: Vec<u32> = rt::VARIABLES.iter().filter(|v| v.causality == Causality::Output).map(|v| v.vr).collect();
     assert_eq!(outs.len(), 18);
-    let mut fmu = capi::Instance::new(rt::GUID, "trajectory");
-    g.bench_function("c_abi_step_get", |b| {
-        let mut out = [0.0; 18];
-        b.iter_custom(|iters| {
-            let fmu = &mut fmu;
-            let mut total = Duration::ZERO;
-            let mut left = iters;
-            while left > 0 {
-                let n = left.min(RESTART);
-                fmu.reset();
-                let t0 = Instant::now();
-                for k in 0..n {
-                    fmu.do_step_at(k as f64 * H, H);
-                    fmu.get_real(&outs, &mut out);
-                    black_box(&out);
-                }
-                total += t0.elapsed();
-                left -= n;
-            }
-            total
-        })
-    });
-    g.finish();
+    let mut out = [0.0; 18];
+    routine(capi::Instance::new(rt::GUID, "trajectory"), |fmu| fmu.reset(), move |fmu, k| {
+        fmu.do_step_at(k as f64 * H, H);
+        fmu.get_real(&outs, &mut out);
+        black_box(&out);
+    })
+}
+
+struct Pair {
+    label: &'static str,
+    group: &'static str,
+    baseline: (&'static str, fn() -> Routine<'static>),
+    measured: (&'static str, fn() -> Routine<'static>),
+    target: &'static str,
+}
+
+fn pairs() -> Vec<Pair> {
+    vec![
+        Pair {
+            label: "plant doStep, h = 1 ms",
+            group: "plant",
+            baseline: ("direct_advance", plant_direct),
+            measured: ("c_abi_do_step", || plant_fmu(false)),
+            target: "<= 1.10",
+        },
+        Pair {
+            label: "plant set U + doStep + get X",
+            group: "plant",
+            baseline: ("direct_advance", plant_direct),
+            measured: ("c_abi_set_step_get", || plant_fmu(true)),
+            target: "",
+        },
+        Pair {
+            label: "controller set 30 + get U + doStep",
+            group: "controller",
+            baseline: ("direct_output_step", controller_direct),
+            measured: ("c_abi_set_get_step", controller_fmu),
+            target: "",
+        },
+        Pair {
+            label: "trajectory doStep + get 18",
+            group: "trajectory",
+            baseline: ("direct_update", trajectory_direct),
+            measured: ("c_abi_step_get", trajectory_fmu),
+            target: "",
+        },
+    ]
 }
 
 fn main() {
     let mut c = report::criterion(root());
-    bench_plant(&mut c);
-    bench_controller(&mut c);
-    bench_trajectory(&mut c);
+    let pairs = pairs();
+    let mut done: Vec<(&str, &str)> = Vec::new();
+    for p in &pairs {
+        let mut g = c.benchmark_group(p.group);
+        for (id, make) in [p.baseline, p.measured] {
+            if done.contains(&(p.group, id)) {
+                continue;
+            }
+            done.push((p.group, id));
+            let mut r = make();
+            g.bench_function(id, |b| b.iter_custom(|iters| r(iters)));
+        }
+        g.finish();
+    }
     c.final_summary();
     if report::measuring() {
-        use report::Row;
-        report::print_ratios(
-            root(),
-            "FMI C ABI vs direct Rust (median per call sequence)",
-            &[
-                Row { label: "plant doStep, h = 1 ms", group: "plant", baseline: "direct_advance", measured: "c_abi_do_step", target: "<= 1.10" },
-                Row { label: "plant set U + doStep + get X", group: "plant", baseline: "direct_advance", measured: "c_abi_set_step_get", target: "" },
-                Row { label: "controller set 30 + get U + doStep", group: "controller", baseline: "direct_output_step", measured: "c_abi_set_get_step", target: "" },
-                Row { label: "trajectory doStep + get 18", group: "trajectory", baseline: "direct_update", measured: "c_abi_step_get", target: "" },
-            ],
-        );
+        let rows: Vec<report::Row> = pairs
+            .iter()
+            .map(|p| report::Row { label: p.label, group: p.group, baseline: p.baseline.0, measured: p.measured.0, target: p.target })
+            .collect();
+        report::print_ratios(root(), "FMI C ABI vs direct Rust (criterion medians)", &rows);
+        const ROUNDS: usize = 41;
+        report::interleaved_header("FMI C ABI vs direct Rust", ROUNDS);
+        for p in &pairs {
+            let (mut a, mut b) = ((p.baseline.1)(), (p.measured.1)());
+            let batch = if p.group == "trajectory" { 200_000 } else { 20_000 };
+            report::interleaved_row(p.label, p.baseline.0, report::interleaved(&mut a, &mut b, batch, ROUNDS), p.target);
+        }
+        println!();
     }
 }

@@ -80,3 +80,55 @@ pub fn print_ratios(workspace_root: &Path, title: &str, rows: &[Row]) {
     }
     println!();
 }
+
+/// A measured routine: `run(iters)` performs `iters` iterations and returns the time they took.
+pub type Routine<'a> = Box<dyn FnMut(u64) -> std::time::Duration + 'a>;
+
+/// Robust ratio on a shared, noisy machine: `rounds` times, run `batch` iterations of the
+/// baseline then of the measured routine back to back, and take the median of the per-round
+/// ratios (slow drifts of the machine's speed hit both sides of a round alike).
+/// Returns (baseline ns/iter, measured ns/iter, ratio), all medians over the rounds.
+pub fn interleaved(baseline: &mut Routine, measured: &mut Routine, batch: u64, rounds: usize) -> (f64, f64, f64) {
+    let (_, _) = (baseline(batch), measured(batch)); // warm-up
+    let mut a = Vec::with_capacity(rounds);
+    let mut b = Vec::with_capacity(rounds);
+    let mut r = Vec::with_capacity(rounds);
+    for i in 0..rounds {
+        // Alternate which side goes first.
+        let (ta, tb) = if i % 2 == 0 {
+            let ta = baseline(batch);
+            (ta, measured(batch))
+        } else {
+            let tb = measured(batch);
+            (baseline(batch), tb)
+        };
+        let (x, y) = (ta.as_secs_f64() * 1e9 / batch as f64, tb.as_secs_f64() * 1e9 / batch as f64);
+        a.push(x);
+        b.push(y);
+        r.push(y / x);
+    }
+    (median(&mut a), median(&mut b), median(&mut r))
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(|x, y| x.total_cmp(y));
+    let n = v.len();
+    if n == 0 {
+        f64::NAN
+    } else if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// Print one interleaved comparison as a Markdown table row (header: [`interleaved_header`]).
+pub fn interleaved_row(label: &str, baseline: &str, (a, b, r): (f64, f64, f64), target: &str) {
+    println!("| {label} | {baseline} | {} | {} | {r:.3} | {target} |", fmt_ns(a), fmt_ns(b));
+}
+
+pub fn interleaved_header(title: &str, rounds: usize) {
+    println!("\n## {title} (interleaved: median over {rounds} back-to-back rounds)\n");
+    println!("| benchmark | baseline | baseline | measured | ratio | target |");
+    println!("|---|---|---|---|---|---|");
+}
