@@ -14,7 +14,7 @@
 //!   settable, or a value non-finite/out of range; otherwise fmi2OK (or a model's refusal) and
 //!   the values read back are the last ones written.
 //!
-//! Inputs per model: ROBUST_FUZZ_CASES (default 5000) for each of the three properties.
+//! Inputs per model: ROBUST_FUZZ_CASES (default 20000) for each of the three properties.
 //! A restored state whose max_step or control_period is tiny is not stepped (KNOWN BUG, see
 //! `common::robust::step_would_hang`).
 
@@ -32,7 +32,7 @@ use quadrotor_fmu::instance::{allowed, Call, FmiState};
 use quadrotor_fmu::model::VarType;
 
 fn cases() -> u32 {
-    std::env::var("ROBUST_FUZZ_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(5000)
+    std::env::var("ROBUST_FUZZ_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(20000)
 }
 
 fn runner(salt: u64) -> TestRunner {

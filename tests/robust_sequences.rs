@@ -27,7 +27,7 @@
 //! step into ceil(h/max_step) RK4 sub-steps without an upper bound, so a huge h or a tiny
 //! max_step makes one fmi2DoStep run practically forever (see tests/robust_numeric.rs).
 //!
-//! Cases per model: ROBUST_SEQ_CASES (default 400); ROBUST_SEQ_SEED=<u64> picks another fixed
+//! Cases per model: ROBUST_SEQ_CASES (default 3000); ROBUST_SEQ_SEED=<u64> picks another fixed
 //! seed (default: a fixed one, so CI runs are reproducible).
 
 mod common;
@@ -663,8 +663,8 @@ fn run_sequence(kind: &'static FmuKind, ops: &[Op], stats: &mut Stats) -> Result
     }
 
     // Epilogue: reset, then a valid initialization and 10 steps equal a fresh instance's.
-    for k in 0..SLOTS {
-        if fmu.free_state(&mut slots[k]) != OK {
+    for (k, slot) in slots.iter_mut().enumerate() {
+        if fmu.free_state(slot) != OK {
             return Err(fail(format!("free slot {k}: {:?}", fmu.logs())));
         }
     }
@@ -697,8 +697,8 @@ fn run_sequence(kind: &'static FmuKind, ops: &[Op], stats: &mut Stats) -> Result
 
 #[test]
 fn random_call_sequences_follow_the_oracle() {
-    let cases: u32 = std::env::var("ROBUST_SEQ_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(400);
-    let seed: u64 = std::env::var("ROBUST_SEQ_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(0x5eed_0f_f31);
+    let cases: u32 = std::env::var("ROBUST_SEQ_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(3000);
+    let seed: u64 = std::env::var("ROBUST_SEQ_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(0x5eed_0ff3);
     let mut summary = Vec::new();
     for kind in kinds() {
         let stats = RefCell::new(Stats::default());

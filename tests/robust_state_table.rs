@@ -419,7 +419,7 @@ fn variants(kind: &'static FmuKind, call: Call, state: FmiState) -> Vec<Variant>
             out.push(v("truncated", rejected(&["fmi2DeSerializeFMUstate: FMU state is truncated"]), |cx| {
                 let mut s: fmi2FMUstate = ptr::null_mut();
                 let n = cx.own.len() - 5;
-                let r = cx.fmu.deserialize(&cx.own[..n].to_vec(), &mut s);
+                let r = cx.fmu.deserialize(&cx.own[..n], &mut s);
                 (r, (!s.is_null()).then(|| "a state was created".into()))
             }));
             out.push(v("another model's bytes", rejected(&["fmi2DeSerializeFMUstate: FMU state belongs to another model"]), |cx| match &cx.foreign {
@@ -583,7 +583,7 @@ fn check(kind: &'static FmuKind, state: FmiState) -> (usize, Vec<String>) {
             }
             if !allowed(call, state) {
                 let msg = format!("{}: not allowed in state {sname}", call.name());
-                if status != ERROR || !one_error(&[msg.clone()]) || logs[0].message != msg {
+                if status != ERROR || !one_error(std::slice::from_ref(&msg)) || logs[0].message != msg {
                     failures.push(format!("{what}: expected fmi2Error + {msg:?}, got {status} {logs:?}"));
                 }
             } else {
@@ -595,7 +595,7 @@ fn check(kind: &'static FmuKind, state: FmiState) -> (usize, Vec<String>) {
                     }
                     Expect::Unsupported => {
                         let n = format!("{}: not supported", call.name());
-                        if status != ERROR || !one_error(&[n.clone()]) || !logs[0].message.starts_with(&n) {
+                        if status != ERROR || !one_error(std::slice::from_ref(&n)) || !logs[0].message.starts_with(&n) {
                             failures.push(format!("{what}: expected fmi2Error + {n:?}, got {status} {logs:?}"));
                         }
                     }
