@@ -338,8 +338,8 @@ fn with_watchdog<T: Send + 'static>(secs: u64, f: impl FnOnce() -> T + Send + 's
 }
 
 #[test]
-#[ignore = "KNOWN BUG: unbounded RK4 sub-step count in the plant (src/dynamics, src/fmus/plant.rs): a step never returns"]
-fn known_bug_tiny_max_step_or_huge_step_size_must_not_hang() {
+/// A step needing more than dynamics::MAX_SUBSTEPS RK4 sub-steps is refused at once.
+fn tiny_max_step_or_huge_step_size_is_refused_not_hung() {
     for (name, setup) in [("max_step = 5e-324", true), ("h = 1e308", false)] {
         let r = with_watchdog(5, move || {
             let k = kind("QuadrotorPlant");

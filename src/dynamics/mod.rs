@@ -103,7 +103,13 @@ pub enum StepError {
     NonFinite { component: &'static str, value: f64, at_s: f64 },
     /// |position| left the 1e4 m box.
     Runaway { component: &'static str, value: f64, at_s: f64 },
+    /// The step would need more than [`MAX_SUBSTEPS`] RK4 sub-steps (h / max_step too large).
+    TooManySubsteps { h_s: f64, max_step_s: f64 },
 }
+
+/// Most RK4 sub-steps one communication step may take: a bound on the work of one doStep, so
+/// that a tiny `max_step` or a huge `h` is refused instead of running (practically) forever.
+pub const MAX_SUBSTEPS: u64 = 1_000_000;
 
 impl std::fmt::Display for StepError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -111,6 +117,11 @@ impl std::fmt::Display for StepError {
             StepError::NonFinite { component, value, at_s } => write!(
                 f,
                 "state {component} became non-finite ({value}) at t = {at_s} s; the state before the step is kept"
+            ),
+            StepError::TooManySubsteps { h_s, max_step_s } => write!(
+                f,
+                "a step of h = {h_s} s with max_step = {max_step_s} s needs more than {MAX_SUBSTEPS} RK4 sub-steps; \
+                 use a smaller communication step or a larger max_step"
             ),
             StepError::Runaway { component, value, at_s } => write!(
                 f,
@@ -154,6 +165,9 @@ pub fn advance(
     h: f64,
     max_step: f64,
 ) -> Result<(), StepError> {
+    if !(h / max_step <= MAX_SUBSTEPS as f64) {
+        return Err(StepError::TooManySubsteps { h_s: h, max_step_s: max_step });
+    }
     let n = substeps(h, max_step);
     let dt = h / n as f64;
     let mut y = *x;
@@ -206,6 +220,20 @@ mod tests {
         let psi = p.d * u4 * t * t / (2.0 * p.iz);
         assert!((x[idx::PSI] - psi).abs() < 1e-12, "{} vs {}", x[idx::PSI], psi);
         assert!(x[idx::Z].abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_step_needing_too_many_substeps_is_refused_at_once() {
+        let p = PlantParams::TABLE1;
+        let mut x = State::zeros();
+        for (h, max_step) in [(1e-3, 5e-324), (1e308, 1e-3), (1.0, 1e-7)] {
+            let e = advance(&p, &mut x, &[0.0; 4], 0.0, h, max_step).unwrap_err();
+            assert!(matches!(e, StepError::TooManySubsteps { .. }), "{e}");
+            assert!(e.to_string().contains("max_step"));
+        }
+        assert_eq!(x, State::zeros());
+        // The bound itself is allowed.
+        advance(&p, &mut x, &[p.m_kg * p.g, 0.0, 0.0, 0.0], 0.0, 1.0, 1.0 / MAX_SUBSTEPS as f64).unwrap();
     }
 
     #[test]

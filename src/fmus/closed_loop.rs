@@ -153,6 +153,9 @@ fn in_range(info: &VarInfo, value: f64, ok: bool, what: &str) -> Result<(), Stri
     }
 }
 
+/// Most RK4 sub-steps (control periods × sub-steps per period) one doStep may take.
+pub const MAX_RK4_STEPS_PER_DO_STEP: f64 = 1e7;
+
 /// How many control periods make up `h`, or why `h` is refused.
 pub fn periods_in(h_s: f64, period_s: f64) -> Result<u64, String> {
     let n = h_s / period_s;
@@ -276,6 +279,15 @@ impl Model for ClosedLoop {
     /// changes (the state before the step stays readable).
     fn do_step(&mut self, v: &mut Vars, t_s: f64, h_s: f64) -> Result<(), String> {
         let n = periods_in(h_s, self.period_s)?;
+        // Bound the work of one doStep (as the plant FMU bounds its sub-steps): a host asking
+        // for more is refused at once instead of waiting (practically) forever.
+        let rk4_per_period = (self.period_s / self.max_step_s).ceil().max(1.0);
+        if n as f64 * rk4_per_period > MAX_RK4_STEPS_PER_DO_STEP {
+            return Err(format!(
+                "a step of h = {h_s} s needs {n} control periods x {rk4_per_period} RK4 sub-steps, more than \
+                 {MAX_RK4_STEPS_PER_DO_STEP:e}; use a smaller communication step, or a larger control_period/max_step"
+            ));
+        }
         let t0 = if self.k == 0 { t_s } else { self.t0_s };
         let mut x = state_of(v);
         let mut ctl = self.controller;
@@ -372,6 +384,17 @@ state before the step is kept.</p>
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_step_needing_too_much_work_is_refused_and_changes_nothing() {
+        let mut v = Vars::default();
+        v.max_step = 1e-9;
+        let mut m = ClosedLoop::configure(&v).unwrap();
+        let before = v.clone();
+        let e = m.do_step(&mut v, 0.0, 1.0).unwrap_err();
+        assert!(e.contains("RK4 sub-steps"), "{e}");
+        assert_eq!(v, before);
+    }
 
     #[test]
     fn periods_must_divide_the_step() {
