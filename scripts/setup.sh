@@ -3,6 +3,7 @@
 # on a developer machine. Idempotent and fast when everything is already in place:
 #   - libclang (Debian package libclang-dev): bindgen, used by the Rust `fmi` importer crate
 #     in the integration tests, loads it at build time;
+#   - valgrind (Debian package), for the memcheck step of the test suite;
 #   - fmi-sim 0.7.0 (crates.io), a second Rust FMI host for the interop tests, built once into
 #     ~/.cache/quadrotor-fmu (the first build takes ~14 min);
 #   - .venv/ in the repository with the exact pins of requirements-test.txt (fmpy, pytest,
@@ -67,6 +68,13 @@ command -v cargo >/dev/null 2>&1 || die "cargo not found: install the Rust toolc
 
 if [ "${1:-}" = "--rust-only" ]; then
     exit 0
+fi
+
+# --- valgrind (the memcheck step of scripts/test.sh) ---------------------------------------------
+if command -v valgrind >/dev/null 2>&1; then
+    log "valgrind: present"
+else
+    apt_install valgrind
 fi
 
 # --- fmi-sim (a second, independent Rust FMI host for tests/python/test_hosts_fmi_sim.py) -------

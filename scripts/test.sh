@@ -53,13 +53,9 @@ section "Rust panic tests (cargo test --features test-models --test robust_panic
 CARGO_TARGET_DIR="$ROOT/target/test-models" cargo test --release -p quadrotor-fmu --features test-models --test robust_panic
 
 # Memory check smoke run (N=5 cycles; scripts/valgrind.sh without an argument is the full
-# 200-cycle check). CI machines have valgrind; without it the step is skipped with a note.
+# 200-cycle check). setup.sh installs valgrind.
 section "valgrind memcheck smoke (scripts/valgrind.sh 5)"
-if command -v valgrind >/dev/null 2>&1; then
-    bash scripts/valgrind.sh 5
-else
-    echo "valgrind not installed: memcheck smoke skipped"
-fi
+bash scripts/valgrind.sh 5
 
 section "Python tests (pytest tests/python)"
 # The second Rust host installed by setup.sh; its tests must run, not skip, in this suite.
