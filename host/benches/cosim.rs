@@ -13,7 +13,7 @@
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 
-use criterion::{Criterion, SamplingMode};
+use criterion::SamplingMode;
 use quadrotor_fmu::control::Method;
 use quadrotor_fmu::sim::{self, SimConfig};
 use quadrotor_fmu_host::{CoSimulation, FmuSlave};
@@ -77,75 +77,101 @@ fn run_scenario(sim: &mut CoSimulation) -> usize {
     rec.len()
 }
 
-fn bench_scenario(c: &mut Criterion) {
-    let mut g = c.benchmark_group("scenario");
-    g.sampling_mode(SamplingMode::Flat);
-    g.sample_size(10);
+/// The scenario variants as [`report::Routine`]s (each iteration: one whole 60 s scenario).
+fn routines() -> Vec<(&'static str, report::Routine<'static>)> {
     let cfg = SimConfig::paper(Method::ImprovedBp, sim::plants::NOMINAL);
-    g.bench_function("sim_run", |b| {
-        b.iter(|| {
-            let mut last = 0.0;
-            let s = sim::run(black_box(&cfg), |smp| last = smp.state[2]).unwrap();
-            black_box((s, last))
-        })
-    });
-    g.bench_function("sim_run_recorded", |b| {
-        b.iter(|| {
-            let (rec, res) = sim::run_recorded(black_box(&cfg));
-            res.unwrap();
-            black_box(rec.len())
-        })
-    });
     let mut bare = three_fmus(false);
-    g.bench_function("master_three_fmus", |b| b.iter(|| black_box(run_scenario(&mut bare))));
-    drop(bare);
     let mut recorded = three_fmus(true);
-    g.bench_function("master_three_fmus_recorded", |b| b.iter(|| black_box(run_scenario(&mut recorded))));
-    drop(recorded);
-
     let mut cl = FmuSlave::load(fmu_dir().join("QuadrotorClosedLoop.fmu"), "closed_loop").unwrap();
     let state = cl.real_refs(&STATES).unwrap();
-    g.bench_function("closed_loop_fmu_one_step", |b| {
-        let mut x = [0.0; 12];
-        b.iter(|| {
-            cl.reset().unwrap();
-            cl.set_integer("method", Method::ImprovedBp.as_i32()).unwrap();
-            cl.set_real("control_period", H).unwrap();
-            cl.initialize(0.0, Some(T_END)).unwrap();
-            cl.do_step(0.0, T_END).unwrap();
-            cl.get_reals(&state, &mut x).unwrap();
-            black_box(x)
+    let time = |mut f: Box<dyn FnMut()>| -> report::Routine<'static> {
+        Box::new(move |iters| {
+            let t0 = std::time::Instant::now();
+            for _ in 0..iters {
+                f();
+            }
+            t0.elapsed()
         })
-    });
-    g.finish();
+    };
+    vec![
+        (
+            "sim_run",
+            time(Box::new(move || {
+                let mut last = 0.0;
+                let s = sim::run(black_box(&cfg), |smp| last = smp.state[2]).unwrap();
+                black_box((s, last));
+            })),
+        ),
+        (
+            "sim_run_recorded",
+            time(Box::new(move || {
+                let (rec, res) = sim::run_recorded(black_box(&cfg));
+                res.unwrap();
+                black_box(rec.len());
+            })),
+        ),
+        ("master_three_fmus", time(Box::new(move || {
+            black_box(run_scenario(&mut bare));
+        }))),
+        ("master_three_fmus_recorded", time(Box::new(move || {
+            black_box(run_scenario(&mut recorded));
+        }))),
+        (
+            "closed_loop_fmu_one_step",
+            time(Box::new(move || {
+                let mut x = [0.0; 12];
+                cl.reset().unwrap();
+                cl.set_integer("method", Method::ImprovedBp.as_i32()).unwrap();
+                cl.set_real("control_period", H).unwrap();
+                cl.initialize(0.0, Some(T_END)).unwrap();
+                cl.do_step(0.0, T_END).unwrap();
+                cl.get_reals(&state, &mut x).unwrap();
+                black_box(x);
+            })),
+        ),
+    ]
 }
 
 fn main() {
     let root = workspace();
     let mut c = report::criterion(&root);
-    bench_scenario(&mut c);
+    let mut rs = routines();
+    {
+        let mut g = c.benchmark_group("scenario");
+        g.sampling_mode(SamplingMode::Flat);
+        g.sample_size(10);
+        for (id, r) in rs.iter_mut() {
+            g.bench_function(*id, |b| b.iter_custom(|iters| r(iters)));
+        }
+        g.finish();
+    }
     c.final_summary();
     if report::measuring() {
         use report::Row;
         let row = |label, baseline, measured, target| Row { label, group: "scenario", baseline, measured, target };
-        report::print_ratios(
-            &root,
-            "60 s paper scenario, 60 001 communication points (median per scenario)",
-            &[
-                row("master, 3 FMUs, no recording", "sim_run", "master_three_fmus", "<= 1.2, <= 50 ms"),
-                row("master, 3 FMUs, 32 channels recorded", "sim_run_recorded", "master_three_fmus_recorded", "<= 1.2, <= 50 ms"),
-                row("QuadrotorClosedLoop, one 60 s doStep", "sim_run", "closed_loop_fmu_one_step", ""),
-            ],
-        );
-        for (id, what) in [
-            ("sim_run", "plain loop (sim::run)"),
-            ("master_three_fmus", "master, 3 FMUs"),
-            ("master_three_fmus_recorded", "master, 3 FMUs, recorded"),
-            ("closed_loop_fmu_one_step", "QuadrotorClosedLoop FMU"),
-        ] {
-            if let Some(ns) = report::median_ns(&root, "scenario", id) {
-                println!("{what}: {:.0} ns per closed-loop step ({:.2} ms per scenario)", ns / STEPS as f64, ns / 1e6);
-            }
+        let rows = [
+            row("master, 3 FMUs, no recording", "sim_run", "master_three_fmus", "<= 1.2, <= 50 ms"),
+            row("master, 3 FMUs, 32 channels recorded", "sim_run_recorded", "master_three_fmus_recorded", "<= 1.2, <= 50 ms"),
+            row("QuadrotorClosedLoop, one 60 s doStep", "sim_run", "closed_loop_fmu_one_step", ""),
+        ];
+        report::print_ratios(&root, "60 s paper scenario, 60 001 communication points (criterion medians per scenario)", &rows);
+        const ROUNDS: usize = 15;
+        report::interleaved_header("60 s paper scenario (per scenario)", ROUNDS);
+        let mut per_step = Vec::new();
+        for r in &rows {
+            let a = rs.iter().position(|(id, _)| *id == r.baseline).unwrap();
+            let b = rs.iter().position(|(id, _)| *id == r.measured).unwrap();
+            let (mut ra, mut rb) = (std::mem::replace(&mut rs[a].1, Box::new(|_| std::time::Duration::ZERO)), std::mem::replace(&mut rs[b].1, Box::new(|_| std::time::Duration::ZERO)));
+            let m = report::interleaved(&mut ra, &mut rb, 1, ROUNDS);
+            report::interleaved_row(r.label, r.baseline, m, r.target);
+            per_step.push((r.baseline, m.0));
+            per_step.push((r.measured, m.1));
+            rs[a].1 = ra;
+            rs[b].1 = rb;
+        }
+        println!();
+        for (id, ns) in per_step {
+            println!("{id}: {:.0} ns per closed-loop step ({:.2} ms per scenario, interleaved median)", ns / STEPS as f64, ns / 1e6);
         }
     }
 }
