@@ -19,7 +19,6 @@ use std::hint::black_box;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use criterion::Criterion;
 use quadrotor_fmu::control::{Controller, ControllerConfig, Method};
 use quadrotor_fmu::dynamics::{self, idx, PlantParams, State};
 use quadrotor_fmu::model::generated::{quadrotor_plant as qp, reference_trajectory as rt, smc_bp_controller as sc};
