@@ -36,8 +36,9 @@ Metrics of a run (one row of runs.csv):
 Execution: ``run_study`` runs the tasks (one per run and method) serially in this process, on an
 embedded dask LocalCluster (n_workers, threads_per_worker=1, processes=True), or on an existing
 cluster (``scheduler="tcp://HOST:8786"``). The FMU's bytes are scattered to the workers once; each
-worker process writes and extracts them once (cached by SHA-256) and loads the shared library once;
-every task instantiates, runs and frees its own FMU instance. Results are sorted by (run, method),
+worker process writes and extracts them once (cached by SHA-256) and loads the shared library once
+(fmpy's FMU2Slave; the per-step fmi2DoStep/fmi2GetReal calls go through a ctypes.PyDLL handle of
+the same library, which keeps the GIL); every task instantiates, runs and frees its own FMU instance. Results are sorted by (run, method),
 so the table does not depend on the execution order: a dask study equals a serial one exactly.
 """
 
@@ -221,6 +222,17 @@ class _LoadedFmu:
                                modelIdentifier=md.coSimulation.modelIdentifier, instanceName="montecarlo")
         self.lock = threading.Lock()  # the slave object holds one component at a time
         self.rec_vr = (ctypes.c_uint * len(RECORDED))(*[self.vr[n] for n in RECORDED])
+        # The per-step calls (fmi2DoStep, fmi2GetReal) through a PyDLL handle of the same library:
+        # they keep the GIL (a few microseconds each) instead of releasing and re-taking it twice per
+        # step, which in a dask worker, whose event-loop thread also wants the GIL, costs ~20 %.
+        lib = ctypes.PyDLL(self.slave.dll._name)
+        self.do_step = lib.fmi2DoStep
+        self.do_step.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int]
+        self.do_step.restype = ctypes.c_int
+        self.get_real = lib.fmi2GetReal
+        self.get_real.argtypes = [ctypes.c_void_p, ctypes.POINTER(ctypes.c_uint), ctypes.c_size_t,
+                                  ctypes.POINTER(ctypes.c_double)]
+        self.get_real.restype = ctypes.c_int
 
     def nominal(self, name: str) -> float:
         return float(self.start[name])
@@ -268,9 +280,14 @@ class _LoadedFmu:
                 s.fmi2GetReal(component, self.rec_vr, len(RECORDED), buf)
                 rec[0] = buf
                 nrec = 1
+                do_step, get_real, vr, nvr = self.do_step, self.get_real, self.rec_vr, len(RECORDED)
                 for k in range(1, n + 1):
-                    s.fmi2DoStep(component, (k - 1) * h, h, fmi2True)
-                    s.fmi2GetReal(component, self.rec_vr, len(RECORDED), buf)
+                    status = do_step(component, (k - 1) * h, h, fmi2True)
+                    if status > 1:  # fmi2Discard, fmi2Error, fmi2Fatal
+                        raise FmuError(f"fmi2DoStep failed with status {status}")
+                    status = get_real(component, vr, nvr, buf)
+                    if status > 1:
+                        raise FmuError(f"fmi2GetReal failed with status {status}")
                     rec[k] = buf
                     nrec = k + 1
                 if not np.all(np.isfinite(rec)):
