@@ -5,7 +5,7 @@
 //! state, computed when read; `fmi2DoStep` runs the tuning on the sample at the step's start.
 #![forbid(unsafe_code)]
 
-use crate::control::{Controller, ControllerConfig, Method, NominalParams, SmcParams, TuningParams};
+use crate::control::{Controller, ControllerConfig, NominalParams};
 use crate::dynamics::State;
 use crate::model::generated::smc_bp_controller::Vars;
 use crate::model::{require_positive, Causality, Model, VarInfo};
@@ -18,42 +18,7 @@ pub struct SmcBpControllerFmu {
 
 /// The controller configuration described by the parameter values.
 pub fn config_of(v: &Vars) -> Result<ControllerConfig, String> {
-    let method = Method::from_i32(v.method).ok_or_else(|| format!("method = {} is not 1, 2 or 3", v.method))?;
-    Ok(ControllerConfig {
-        method,
-        nominal: NominalParams { m_kg: v.m, l_m: v.l, ix: v.Ix, iy: v.Iy, iz: v.Iz, g: v.g, d: v.d },
-        smc: SmcParams {
-            beta_z: v.beta_z,
-            beta_psi: v.beta_psi,
-            beta_phi: v.beta_phi,
-            beta_theta: v.beta_theta,
-            eps_phi: v.eps_phi,
-            eps_theta: v.eps_theta,
-            c_z0: v.c_z0,
-            eps_z0: v.eps_z0,
-            c_psi0: v.c_psi0,
-            eps_psi0: v.eps_psi0,
-            c3: v.c3,
-            c4: v.c4,
-            c7: v.c7,
-            c8: v.c8,
-            k_pos: v.k_pos,
-            k_vel: v.k_vel,
-        },
-        tuning: TuningParams {
-            alpha_z0: v.alpha_z0,
-            alpha_psi0: v.alpha_psi0,
-            k_inc: v.k_inc,
-            k_dec: v.k_dec,
-            alpha_max: v.alpha_max,
-            eta: v.eta,
-            c_min: v.c_min,
-            c_max: v.c_max,
-            eps_min: v.eps_min,
-            eps_max: v.eps_max,
-        },
-        thrust_floor: v.thrust_floor,
-    })
+    controller_config_of!(v, NominalParams { m_kg: v.m, l_m: v.l, ix: v.Ix, iy: v.Iy, iz: v.Iz, g: v.g, d: v.d })
 }
 
 /// The controller's inputs: (reference, measured state).
@@ -65,9 +30,7 @@ pub fn inputs_of(v: &Vars) -> (Reference, State) {
         z: [v.z_d, v.z_d_dot, v.z_d_ddot, v.z_d_dddot, v.z_d_ddddot],
         psi: [v.psi_d, v.psi_d_dot, v.psi_d_ddot],
     };
-    let x = State::from_column_slice(&[
-        v.x, v.y, v.z, v.phi, v.theta, v.psi, v.x_dot, v.y_dot, v.z_dot, v.phi_dot, v.theta_dot, v.psi_dot,
-    ]);
+    let x = state_of!(v);
     (r, x)
 }
 
@@ -115,19 +78,7 @@ impl Model for SmcBpControllerFmu {
     fn compute_outputs(&self, v: &mut Vars, _time_s: f64) -> Result<(), String> {
         let (r, x) = inputs_of(v);
         let o = self.controller.output(&r, &x).map_err(|e| e.to_string())?;
-        [v.U1, v.U2, v.U3, v.U4] = o.u;
-        v.s_z = o.s_z;
-        v.s_phi = o.s_phi;
-        v.s_theta = o.s_theta;
-        v.s_psi = o.s_psi;
-        v.c_z = o.gains.c_z;
-        v.eps_z = o.gains.eps_z;
-        v.c_psi = o.gains.c_psi;
-        v.eps_psi = o.gains.eps_psi;
-        v.alpha_z = o.alpha_z;
-        v.alpha_psi = o.alpha_psi;
-        v.phi_d = o.phi_d;
-        v.theta_d = o.theta_d;
+        store_controller_outputs!(&mut *v, o);
         Ok(())
     }
 

@@ -1,6 +1,106 @@
 //! One adapter per FMU: its generated variable table <-> its model.
 #![forbid(unsafe_code)]
 
+// Shared by the adapters whose generated `Vars` declare the same variable names (the macros
+// work on any struct with those fields, so the tables stay the single declaration).
+
+/// The measured state X = [x, y, z, φ, θ, ψ, ẋ, ẏ, ż, φ̇, θ̇, ψ̇] held in `$v`'s fields.
+macro_rules! state_of {
+    ($v:expr) => {{
+        let v = $v;
+        crate::dynamics::State::from_column_slice(&[
+            v.x, v.y, v.z, v.phi, v.theta, v.psi, v.x_dot, v.y_dot, v.z_dot, v.phi_dot, v.theta_dot, v.psi_dot,
+        ])
+    }};
+}
+
+/// The ten waypoint slots `wp0_*` .. `wp9_*` of `$v`.
+macro_rules! waypoints_of {
+    ($v:expr) => {{
+        use crate::trajectory::Waypoint;
+        let v = $v;
+        [
+            Waypoint::new(v.wp0_t, v.wp0_x, v.wp0_y, v.wp0_z, v.wp0_psi),
+            Waypoint::new(v.wp1_t, v.wp1_x, v.wp1_y, v.wp1_z, v.wp1_psi),
+            Waypoint::new(v.wp2_t, v.wp2_x, v.wp2_y, v.wp2_z, v.wp2_psi),
+            Waypoint::new(v.wp3_t, v.wp3_x, v.wp3_y, v.wp3_z, v.wp3_psi),
+            Waypoint::new(v.wp4_t, v.wp4_x, v.wp4_y, v.wp4_z, v.wp4_psi),
+            Waypoint::new(v.wp5_t, v.wp5_x, v.wp5_y, v.wp5_z, v.wp5_psi),
+            Waypoint::new(v.wp6_t, v.wp6_x, v.wp6_y, v.wp6_z, v.wp6_psi),
+            Waypoint::new(v.wp7_t, v.wp7_x, v.wp7_y, v.wp7_z, v.wp7_psi),
+            Waypoint::new(v.wp8_t, v.wp8_x, v.wp8_y, v.wp8_z, v.wp8_psi),
+            Waypoint::new(v.wp9_t, v.wp9_x, v.wp9_y, v.wp9_z, v.wp9_psi),
+        ]
+    }};
+}
+
+/// Write a [`crate::control::ControlOutput`] into `$v`'s SmcBpController output names.
+macro_rules! store_controller_outputs {
+    ($v:expr, $o:expr) => {{
+        let (v, o) = ($v, $o);
+        [v.U1, v.U2, v.U3, v.U4] = o.u;
+        v.s_z = o.s_z;
+        v.s_phi = o.s_phi;
+        v.s_theta = o.s_theta;
+        v.s_psi = o.s_psi;
+        v.c_z = o.gains.c_z;
+        v.eps_z = o.gains.eps_z;
+        v.c_psi = o.gains.c_psi;
+        v.eps_psi = o.gains.eps_psi;
+        v.alpha_z = o.alpha_z;
+        v.alpha_psi = o.alpha_psi;
+        v.phi_d = o.phi_d;
+        v.theta_d = o.theta_d;
+    }};
+}
+
+/// The controller configuration from `$v`'s SmcBpController parameter names (`method`, the
+/// Table 2 gains, the tuning parameters, `thrust_floor`) and the given nominal model.
+macro_rules! controller_config_of {
+    ($v:expr, $nominal:expr) => {{
+        use crate::control::{ControllerConfig, Method, SmcParams, TuningParams};
+        let v = $v;
+        match Method::from_i32(v.method) {
+            None => Err(format!("method = {} is not 1, 2 or 3", v.method)),
+            Some(method) => Ok(ControllerConfig {
+                method,
+                nominal: $nominal,
+                smc: SmcParams {
+                    beta_z: v.beta_z,
+                    beta_psi: v.beta_psi,
+                    beta_phi: v.beta_phi,
+                    beta_theta: v.beta_theta,
+                    eps_phi: v.eps_phi,
+                    eps_theta: v.eps_theta,
+                    c_z0: v.c_z0,
+                    eps_z0: v.eps_z0,
+                    c_psi0: v.c_psi0,
+                    eps_psi0: v.eps_psi0,
+                    c3: v.c3,
+                    c4: v.c4,
+                    c7: v.c7,
+                    c8: v.c8,
+                    k_pos: v.k_pos,
+                    k_vel: v.k_vel,
+                },
+                tuning: TuningParams {
+                    alpha_z0: v.alpha_z0,
+                    alpha_psi0: v.alpha_psi0,
+                    k_inc: v.k_inc,
+                    k_dec: v.k_dec,
+                    alpha_max: v.alpha_max,
+                    eta: v.eta,
+                    c_min: v.c_min,
+                    c_max: v.c_max,
+                    eps_min: v.eps_min,
+                    eps_max: v.eps_max,
+                },
+                thrust_floor: v.thrust_floor,
+            }),
+        }
+    }};
+}
+
 pub mod closed_loop;
 pub mod controller;
 pub mod plant;

@@ -17,10 +17,7 @@ impl Plant {
     /// The state vector held in the output variables.
     #[inline]
     pub fn state_of(v: &Vars) -> State {
-        State::from_column_slice(&[
-            v.x, v.y, v.z, v.phi, v.theta, v.psi, v.x_dot, v.y_dot, v.z_dot, v.phi_dot, v.theta_dot,
-            v.psi_dot,
-        ])
+        state_of!(v)
     }
 
     #[inline]

@@ -14,18 +14,7 @@ pub struct ReferenceTrajectoryFmu {
 
 /// The waypoint slots of the variable table, in order.
 pub fn waypoints_of(v: &Vars) -> [Waypoint; MAX_WAYPOINTS] {
-    [
-        Waypoint::new(v.wp0_t, v.wp0_x, v.wp0_y, v.wp0_z, v.wp0_psi),
-        Waypoint::new(v.wp1_t, v.wp1_x, v.wp1_y, v.wp1_z, v.wp1_psi),
-        Waypoint::new(v.wp2_t, v.wp2_x, v.wp2_y, v.wp2_z, v.wp2_psi),
-        Waypoint::new(v.wp3_t, v.wp3_x, v.wp3_y, v.wp3_z, v.wp3_psi),
-        Waypoint::new(v.wp4_t, v.wp4_x, v.wp4_y, v.wp4_z, v.wp4_psi),
-        Waypoint::new(v.wp5_t, v.wp5_x, v.wp5_y, v.wp5_z, v.wp5_psi),
-        Waypoint::new(v.wp6_t, v.wp6_x, v.wp6_y, v.wp6_z, v.wp6_psi),
-        Waypoint::new(v.wp7_t, v.wp7_x, v.wp7_y, v.wp7_z, v.wp7_psi),
-        Waypoint::new(v.wp8_t, v.wp8_x, v.wp8_y, v.wp8_z, v.wp8_psi),
-        Waypoint::new(v.wp9_t, v.wp9_x, v.wp9_y, v.wp9_z, v.wp9_psi),
-    ]
+    waypoints_of!(v)
 }
 
 impl Model for ReferenceTrajectoryFmu {
