@@ -284,6 +284,34 @@ impl Recording {
         self.t.len()
     }
 
+    /// Every recorded channel but time, named as the FMU variables are (states, x_d..psi_d,
+    /// U1..U4, sliding variables, gains, learning rates, desired angles).
+    pub fn channels(&self) -> Vec<(&'static str, &Vec<f64>)> {
+        let mut v: Vec<(&'static str, &Vec<f64>)> = Vec::with_capacity(36);
+        for (i, n) in crate::dynamics::STATE_NAMES.iter().enumerate() {
+            v.push((n, &self.state[i]));
+        }
+        v.extend([("x_d", &self.x_d), ("y_d", &self.y_d), ("z_d", &self.z_d), ("psi_d", &self.psi_d)]);
+        for (i, n) in ["U1", "U2", "U3", "U4"].into_iter().enumerate() {
+            v.push((n, &self.u[i]));
+        }
+        v.extend([
+            ("s_z", &self.s_z),
+            ("s_phi", &self.s_phi),
+            ("s_theta", &self.s_theta),
+            ("s_psi", &self.s_psi),
+            ("c_z", &self.c_z),
+            ("eps_z", &self.eps_z),
+            ("c_psi", &self.c_psi),
+            ("eps_psi", &self.eps_psi),
+            ("alpha_z", &self.alpha_z),
+            ("alpha_psi", &self.alpha_psi),
+            ("phi_d", &self.phi_d),
+            ("theta_d", &self.theta_d),
+        ]);
+        v
+    }
+
     pub fn is_empty(&self) -> bool {
         self.t.is_empty()
     }

@@ -24,33 +24,6 @@ fn fmu_dir() -> PathBuf {
     d
 }
 
-/// The channels of a [`Recording`], by the closed-loop FMU's output names.
-fn channels(r: &Recording) -> Vec<(&'static str, &Vec<f64>)> {
-    let mut v: Vec<(&'static str, &Vec<f64>)> = Vec::new();
-    for (i, n) in quadrotor_fmu::dynamics::STATE_NAMES.iter().enumerate() {
-        v.push((n, &r.state[i]));
-    }
-    v.extend([("x_d", &r.x_d), ("y_d", &r.y_d), ("z_d", &r.z_d), ("psi_d", &r.psi_d)]);
-    for (i, n) in ["U1", "U2", "U3", "U4"].iter().enumerate() {
-        v.push((n, &r.u[i]));
-    }
-    v.extend([
-        ("s_z", &r.s_z),
-        ("s_phi", &r.s_phi),
-        ("s_theta", &r.s_theta),
-        ("s_psi", &r.s_psi),
-        ("c_z", &r.c_z),
-        ("eps_z", &r.eps_z),
-        ("c_psi", &r.c_psi),
-        ("eps_psi", &r.eps_psi),
-        ("alpha_z", &r.alpha_z),
-        ("alpha_psi", &r.alpha_psi),
-        ("phi_d", &r.phi_d),
-        ("theta_d", &r.theta_d),
-    ]);
-    v
-}
-
 const METRICS: [&str; 7] = ["ise_x", "ise_y", "ise_z", "tv_U1", "tv_U2", "tv_U3", "tv_U4"];
 
 /// The running metrics after every sample of `r`, as the FMU defines them:
@@ -93,7 +66,7 @@ fn compare(method: Method, plant: PlantCase, every: u64) {
     let rec = &three.rec;
     assert_eq!(rec.len(), 60_001);
     let expected_metrics = running_metrics(rec);
-    let chans = channels(rec);
+    let chans = rec.channels();
 
     let mut s = closed_loop(method, &plant, &format!("closed_loop_{}_{}_{every}", plant.name, method.name()));
     let names: Vec<&str> = chans.iter().map(|(n, _)| *n).chain(METRICS).collect();
@@ -147,7 +120,7 @@ fn one_step_of_the_whole_scenario_ends_on_the_same_state() {
     let three = run_case(&fmu_dir(), Method::ImprovedBp, &PlantCase::nominal(), PERIOD, T_END, |_| {}).unwrap();
     let mut s = closed_loop(Method::ImprovedBp, &PlantCase::nominal(), "closed_loop_one_step");
     s.do_step(0.0, T_END).unwrap();
-    for (name, series) in channels(&three.rec) {
+    for (name, series) in three.rec.channels() {
         let (a, b) = (s.get_real(name).unwrap(), *series.last().unwrap());
         assert_eq!(a.to_bits(), b.to_bits(), "{name} at 60 s: one 60 s step {a} vs three FMUs {b}");
     }

@@ -9,7 +9,7 @@ use std::path::PathBuf;
 
 use quadrotor_fmu::control::Method;
 use quadrotor_fmu::metrics::TrackingSummary;
-use quadrotor_fmu::sim::{run_recorded, Recording, SimConfig};
+use quadrotor_fmu::sim::{run_recorded, SimConfig};
 use quadrotor_fmu_host::paper::{run_case, PlantCase};
 
 fn fmu_dir() -> PathBuf {
@@ -18,38 +18,14 @@ fn fmu_dir() -> PathBuf {
     d
 }
 
-fn channels(r: &Recording) -> Vec<(&'static str, &Vec<f64>)> {
-    let mut v: Vec<(&'static str, &Vec<f64>)> = vec![("t", &r.t), ("x_d", &r.x_d), ("y_d", &r.y_d), ("z_d", &r.z_d), ("psi_d", &r.psi_d)];
-    for (i, n) in quadrotor_fmu::dynamics::STATE_NAMES.iter().enumerate() {
-        v.push((n, &r.state[i]));
-    }
-    for (i, n) in ["U1", "U2", "U3", "U4"].iter().enumerate() {
-        v.push((n, &r.u[i]));
-    }
-    v.extend([
-        ("s_z", &r.s_z),
-        ("s_phi", &r.s_phi),
-        ("s_theta", &r.s_theta),
-        ("s_psi", &r.s_psi),
-        ("c_z", &r.c_z),
-        ("eps_z", &r.eps_z),
-        ("c_psi", &r.c_psi),
-        ("eps_psi", &r.eps_psi),
-        ("alpha_z", &r.alpha_z),
-        ("alpha_psi", &r.alpha_psi),
-        ("phi_d", &r.phi_d),
-        ("theta_d", &r.theta_d),
-    ]);
-    v
-}
-
 fn case(plant: PlantCase, method: Method) -> (TrackingSummary, TrackingSummary) {
     let run = run_case(&fmu_dir(), method, &plant, 1e-3, 60.0, |_| {}).unwrap();
     assert!(run.outcome.is_ok(), "{} {method:?}: {:?}", plant.name, run.outcome);
     let (plain, res) = run_recorded(&SimConfig::paper(method, plant.params()));
     res.unwrap();
     assert_eq!(run.rec.len(), 60_001);
-    for ((name, a), (_, b)) in channels(&run.rec).into_iter().zip(channels(&plain)) {
+    assert_eq!(run.rec.t, plain.t, "sample times");
+    for ((name, a), (_, b)) in run.rec.channels().into_iter().zip(plain.channels()) {
         assert_eq!(a.len(), b.len(), "{name}");
         for (k, (x, y)) in a.iter().zip(b).enumerate() {
             // The same arithmetic in the same order: only bit-identical results are accepted.

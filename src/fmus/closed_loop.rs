@@ -97,13 +97,6 @@ fn store_state(v: &mut Vars, s: &State) {
         [s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7], s[8], s[9], s[10], s[11]];
 }
 
-fn in_range(info: &VarInfo, value: f64, ok: bool, what: &str) -> Result<(), String> {
-    if ok {
-        Ok(())
-    } else {
-        Err(format!("{} = {value} is invalid: it must be {what} ({})", info.name, info.description))
-    }
-}
 
 /// Most RK4 sub-steps (control periods × sub-steps per period) one doStep may take.
 pub const MAX_RK4_STEPS_PER_DO_STEP: f64 = 1e7;
@@ -147,21 +140,15 @@ impl Model for ClosedLoop {
 
     fn check_real(info: &VarInfo, v: f64) -> Result<(), String> {
         match info.name {
-            "control_period" | "m" | "l" | "Ix" | "Iy" | "Iz" | "g" | "d" | "max_step" => require_positive(info, v),
-            "ctrl_m" | "ctrl_l" | "ctrl_Ix" | "ctrl_Iy" | "ctrl_Iz" | "ctrl_g" | "ctrl_d" | "c4" | "c8" | "alpha_z0"
-            | "alpha_psi0" => require_positive(info, v),
-            "beta_z" | "beta_psi" | "beta_phi" | "beta_theta" | "eps_phi" | "eps_theta" => in_range(info, v, v >= 0.0, ">= 0"),
-            "eta" => in_range(info, v, (0.0..1.0).contains(&v), "in [0, 1)"),
-            "k_dec" => in_range(info, v, v > 0.0 && v < 1.0, "in (0, 1)"),
-            "k_inc" => in_range(info, v, v >= 1.0, ">= 1"),
-            "alpha_max" => in_range(info, v, v >= 1.0, ">= 1"),
-            "thrust_floor" => in_range(info, v, v > 0.0 && v <= 1.0, "in (0, 1]"),
+            // The plant's true m, l, Ix, Iy, Iz, g, d share the controller's names and checks.
+            "control_period" | "max_step" => require_positive(info, v),
+            "ctrl_m" | "ctrl_l" | "ctrl_Ix" | "ctrl_Iy" | "ctrl_Iz" | "ctrl_g" | "ctrl_d" => require_positive(info, v),
             "x" | "y" | "z" if v.abs() > dynamics::POSITION_LIMIT_M => Err(format!(
                 "{} = {v} is invalid: |position| must be <= {} m",
                 info.name,
                 dynamics::POSITION_LIMIT_M
             )),
-            _ => Ok(()),
+            _ => super::controller::check_parameter(info, v),
         }
     }
 

@@ -42,8 +42,9 @@ fn in_range(info: &VarInfo, value: f64, ok: bool, what: &str) -> Result<(), Stri
     }
 }
 
-/// The per-variable checks of the parameters (and start values) beyond the layer's.
-fn check_parameter(info: &VarInfo, v: f64) -> Result<(), String> {
+/// The per-variable checks of the controller parameters (and start values) beyond the layer's;
+/// also used by QuadrotorClosedLoop, whose controller parameters have the same names.
+pub(crate) fn check_parameter(info: &VarInfo, v: f64) -> Result<(), String> {
     match info.name {
         "m" | "l" | "Ix" | "Iy" | "Iz" | "g" | "d" | "c4" | "c8" | "alpha_z0" | "alpha_psi0" => require_positive(info, v),
         "beta_z" | "beta_psi" | "beta_phi" | "beta_theta" | "eps_phi" | "eps_theta" => in_range(info, v, v >= 0.0, ">= 0"),
