@@ -647,7 +647,8 @@ impl<M: Model> Instance<M> {
                         return Err(format!("variable {} = {v} is outside [{}, {}]", info.name, info.min, info.max));
                     }
                     // Everything fmi2SetReal could have set gets the same check it would have had.
-                    if info.settable_instantiated() || info.settable_initialization() || info.settable_step() {
+                    let settable = info.settable_instantiated() || info.settable_initialization() || info.settable_step();
+                    if settable && info.causality != Causality::Input {
                         M::check_real(info, v).map_err(|e| format!("variable {e}"))?;
                     }
                     vars.set_real(info.vr, v);
@@ -935,8 +936,12 @@ impl<M: Model> Component for Instance<M> {
             if !(v.is_finite() && *v >= info.min && *v <= info.max) {
                 return self.real_rejected(info, *v);
             }
-            if let Err(msg) = M::check_real(info, *v) {
-                return self.err(format!("fmi2SetReal: {msg}"));
+            // Inputs are checked where they are used (compute_outputs, do_step), not per value:
+            // this keeps the name match off the path that runs at every communication point.
+            if info.causality != Causality::Input {
+                if let Err(msg) = M::check_real(info, *v) {
+                    return self.err(format!("fmi2SetReal: {msg}"));
+                }
             }
             any_parameter |= info.causality == Causality::Parameter;
         }

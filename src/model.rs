@@ -120,8 +120,9 @@ pub trait VarStore: Clone + Default + Send + std::fmt::Debug + 'static {
 pub trait Model: Clone + Send + std::fmt::Debug + 'static {
     type Vars: VarStore;
 
-    /// Check one value before it is stored (per-variable meaning, e.g. `m > 0`). Finiteness, type,
-    /// declared min/max and settability are already checked by the layer.
+    /// Check one parameter or start value before it is stored (per-variable meaning, e.g.
+    /// `m > 0`). Finiteness, type, declared min/max and settability are already checked by the
+    /// layer. Inputs are not passed here: a model checks them where it uses them.
     fn check_real(_info: &VarInfo, _value: f64) -> Result<(), String> {
         Ok(())
     }

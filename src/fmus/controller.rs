@@ -8,7 +8,7 @@
 use crate::control::{Controller, ControllerConfig, NominalParams};
 use crate::dynamics::State;
 use crate::model::generated::smc_bp_controller::Vars;
-use crate::model::{require_positive, Causality, Model, VarInfo};
+use crate::model::{require_positive, Model, VarInfo};
 use crate::trajectory::Reference;
 
 #[derive(Clone, Debug)]
@@ -60,13 +60,7 @@ pub(crate) fn check_parameter(info: &VarInfo, v: f64) -> Result<(), String> {
 impl Model for SmcBpControllerFmu {
     type Vars = Vars;
 
-    #[inline]
     fn check_real(info: &VarInfo, v: f64) -> Result<(), String> {
-        // No input has a check beyond the layer's (finite, within its declared range): skip the
-        // name match on the hot path (every input is set at every communication point).
-        if info.causality == Causality::Input {
-            return Ok(());
-        }
         check_parameter(info, v)
     }
 

@@ -4,7 +4,7 @@
 
 use crate::dynamics::{self, PlantParams, State};
 use crate::model::generated::quadrotor_plant::Vars;
-use crate::model::{require_positive, Causality, Model, VarInfo};
+use crate::model::{require_positive, Model, VarInfo};
 
 /// The configured plant: its parameters, fixed after initialization.
 #[derive(Clone, Debug)]
@@ -53,13 +53,7 @@ fn check_parameter(info: &VarInfo, value: f64) -> Result<(), String> {
 impl Model for Plant {
     type Vars = Vars;
 
-    #[inline]
     fn check_real(info: &VarInfo, value: f64) -> Result<(), String> {
-        // No input has a check beyond the layer's (finite, within its declared range): skip the
-        // name match on the hot path (every input is set at every communication point).
-        if info.causality == Causality::Input {
-            return Ok(());
-        }
         check_parameter(info, value)
     }
 
