@@ -367,7 +367,6 @@ impl Fmu {
             fmu: self.clone(),
             name: instance_name.to_string(),
             history: VecDeque::new(),
-            scratch: Vec::new(),
             drained_at: fmu_log::routed_count(),
         };
         slave.keep(log);
@@ -483,7 +482,6 @@ pub struct FmuSlave {
     fmu: Fmu,
     name: String,
     history: VecDeque<FmuLogRecord>,
-    scratch: Vec<FmuLogRecord>,
     /// [`fmu_log::routed_count`] when this slave last drained its messages.
     drained_at: u64,
 }
@@ -567,6 +565,9 @@ impl FmuSlave {
     }
 
     /// Turn the result of an FMI call into ours, collecting what the FMU logged during it.
+    ///
+    /// The fast path (the call succeeded and nothing was logged on this thread since this slave
+    /// last looked) is inlined into every caller; everything else is [`FmuSlave::check_slow`].
     #[inline]
     fn check(
         &mut self,
@@ -574,14 +575,28 @@ impl FmuSlave {
         names: impl FnOnce() -> Vec<String>,
         r: std::result::Result<Fmi2Res, Fmi2Error>,
     ) -> Result<()> {
+        if matches!(r, Ok(Fmi2Res::OK | Fmi2Res::Warning)) && fmu_log::routed_count() == self.drained_at {
+            return Ok(());
+        }
+        self.check_slow(call, names, r)
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn check_slow(
+        &mut self,
+        call: &'static str,
+        names: impl FnOnce() -> Vec<String>,
+        r: std::result::Result<Fmi2Res, Fmi2Error>,
+    ) -> Result<()> {
         let status = status_of(r);
+        let mut log = Vec::new();
         // Nothing was logged on this thread since the last drain: skip the lookup.
         let routed = fmu_log::routed_count();
         if routed != self.drained_at {
-            fmu_log::drain_into(&self.name, &mut self.scratch);
+            fmu_log::drain_into(&self.name, &mut log);
             self.drained_at = routed;
         }
-        let log = if self.scratch.is_empty() { Vec::new() } else { std::mem::take(&mut self.scratch) };
         match status {
             None => {
                 if !log.is_empty() {
@@ -603,7 +618,19 @@ impl FmuSlave {
         }
     }
 
+    /// `refs` were resolved on this slave's FMU (same GUID) and match `n_values`. The fast path
+    /// (refs resolved through this very [`Fmu`] handle, right length) is inlined.
+    #[inline]
     fn check_refs(&self, refs: &Refs, n_values: usize) -> Result<()> {
+        if Rc::ptr_eq(&refs.guid, &self.fmu.0.guid) && n_values == refs.vrs.len() {
+            return Ok(());
+        }
+        self.check_refs_slow(refs, n_values)
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn check_refs_slow(&self, refs: &Refs, n_values: usize) -> Result<()> {
         if !Rc::ptr_eq(&refs.guid, &self.fmu.0.guid) && *refs.guid != *self.fmu.0.guid {
             return Err(HostError::Usage(format!(
                 "value references for [{}] were resolved on another FMU than {} (instance '{}')",
@@ -628,6 +655,9 @@ impl FmuSlave {
     // ---- values ------------------------------------------------------------------------------
 
     /// fmi2SetReal on pre-resolved variables.
+    // Inlined into the master's exchange loop (with the fast paths of check_refs and check) to
+    // save a call frame per connection and communication point.
+    #[inline(always)]
     pub fn set_reals(&mut self, refs: &RealRefs, values: &[f64]) -> Result<()> {
         self.check_refs(&refs.0, values.len())?;
         let r = self.instance.set_real(&refs.0.vrs, values);
@@ -635,6 +665,8 @@ impl FmuSlave {
     }
 
     /// fmi2GetReal on pre-resolved variables, into `out` (same length).
+    // Inlined like set_reals.
+    #[inline(always)]
     pub fn get_reals(&mut self, refs: &RealRefs, out: &mut [f64]) -> Result<()> {
         self.check_refs(&refs.0, out.len())?;
         let r = self.instance.get_real(&refs.0.vrs, out);
@@ -771,6 +803,7 @@ impl FmuSlave {
     }
 
     /// fmi2DoStep(t, h, noSetFMUStatePriorToCurrentPoint = true).
+    #[inline]
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<()> {
         let r = self.instance.do_step(t, h, true);
         self.check("fmi2DoStep", Vec::new, r)
