@@ -15,6 +15,7 @@
 
 use std::collections::HashMap;
 use std::path::Path;
+use std::rc::Rc;
 
 use crate::error::{HostError, Result};
 use crate::slave::{Causality, FmuSlave, IntegerRefs, RealRefs, VarType};
@@ -46,7 +47,7 @@ pub enum Stage {
     SetInputs(Vec<String>),
 }
 
-#[derive(Clone, Debug, Default)]
+#[derive(Debug)]
 struct Plan {
     /// Connections read in stage 1.
     first_reads: Vec<usize>,
@@ -54,6 +55,17 @@ struct Plan {
     feedthrough: Vec<(usize, Vec<usize>, Vec<usize>)>,
     /// Connections written in stage 3.
     last_writes: Vec<usize>,
+    /// Stages 1-3 as one flat list, in order (what a communication point runs).
+    transfers: Vec<Transfer>,
+}
+
+/// One propagation step of a connection (an index into `CoSimulation::connections`).
+#[derive(Clone, Copy, Debug)]
+enum Transfer {
+    /// fmi2GetReal of the connection's outputs into its buffer.
+    Read(usize),
+    /// fmi2SetReal of the connection's buffer into its inputs.
+    Write(usize),
 }
 
 /// Recorded samples: a header (`t` first) and one row per communication point.
@@ -114,7 +126,8 @@ pub struct CoSimulation {
     driven: HashMap<(usize, String), usize>,
     probes: Vec<Probe>,
     labels: Vec<String>,
-    plan: Option<Plan>,
+    /// Built on first use, dropped by [`CoSimulation::connect`]; shared, not cloned, per run.
+    plan: Option<Rc<Plan>>,
 }
 
 impl CoSimulation {
@@ -342,18 +355,25 @@ impl CoSimulation {
         let conns = |pred: &dyn Fn(&Connection) -> bool| -> Vec<usize> {
             (0..self.connections.len()).filter(|&c| pred(&self.connections[c])).collect()
         };
-        Ok(Plan {
-            first_reads: conns(&|c| !ft[c.from]),
-            feedthrough: order.iter().map(|&i| (i, conns(&|c| c.to == i), conns(&|c| c.from == i))).collect(),
-            last_writes: conns(&|c| !ft[c.to]),
-        })
+        let first_reads = conns(&|c| !ft[c.from]);
+        let feedthrough: Vec<_> = order.iter().map(|&i| (i, conns(&|c| c.to == i), conns(&|c| c.from == i))).collect();
+        let last_writes = conns(&|c| !ft[c.to]);
+        let mut transfers: Vec<Transfer> = first_reads.iter().map(|&c| Transfer::Read(c)).collect();
+        for (_, ins, outs) in &feedthrough {
+            transfers.extend(ins.iter().map(|&c| Transfer::Write(c)));
+            transfers.extend(outs.iter().map(|&c| Transfer::Read(c)));
+        }
+        transfers.extend(last_writes.iter().map(|&c| Transfer::Write(c)));
+        Ok(Plan { first_reads, feedthrough, last_writes, transfers })
     }
 
-    fn plan(&mut self) -> Result<Plan> {
-        if self.plan.is_none() {
-            self.plan = Some(self.build_plan()?);
+    fn plan(&mut self) -> Result<Rc<Plan>> {
+        if let Some(plan) = &self.plan {
+            return Ok(Rc::clone(plan));
         }
-        Ok(self.plan.clone().unwrap_or_default())
+        let plan = Rc::new(self.build_plan()?);
+        self.plan = Some(Rc::clone(&plan));
+        Ok(plan)
     }
 
     /// The stages of a communication point, for display and checks.
@@ -389,19 +409,11 @@ impl CoSimulation {
     }
 
     fn exchange_with(&mut self, plan: &Plan) -> Result<()> {
-        for &c in &plan.first_reads {
-            self.read(c)?;
-        }
-        for (_, ins, outs) in &plan.feedthrough {
-            for &c in ins {
-                self.write(c)?;
+        for &x in &plan.transfers {
+            match x {
+                Transfer::Read(c) => self.read(c)?,
+                Transfer::Write(c) => self.write(c)?,
             }
-            for &c in outs {
-                self.read(c)?;
-            }
-        }
-        for &c in &plan.last_writes {
-            self.write(c)?;
         }
         Ok(())
     }
