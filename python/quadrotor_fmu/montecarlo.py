@@ -30,16 +30,22 @@ Metrics of a run (one row of runs.csv):
     c_z, eps_z, c_psi, eps_psi   the final gains.
     status                       ok | fmu_error (the FMU refused a step or a value: the run
                                  diverged; the metrics cover the samples up to t_end) |
-                                 task_error (the task itself raised, e.g. a worker died).
+                                 task_error (no result: the task raised, or its worker process
+                                 died every time it ran it; `error` says which run and why).
     failed                       status != ok, or max_abs_ez > ez_limit (0.5 m by default).
 
 Execution: ``run_study`` runs the tasks (one per run and method) serially in this process, on an
 embedded dask LocalCluster (n_workers, threads_per_worker=1, processes=True), or on an existing
-cluster (``scheduler="tcp://HOST:8786"``). The FMU's bytes are scattered to the workers once; each
-worker process writes and extracts them once (cached by SHA-256) and loads the shared library once
-(fmpy's FMU2Slave; the per-step fmi2DoStep/fmi2GetReal calls go through a ctypes.PyDLL handle of
-the same library, which keeps the GIL); every task instantiates, runs and frees its own FMU instance. Results are sorted by (run, method),
-so the table does not depend on the execution order: a dask study equals a serial one exactly.
+cluster (``scheduler="tcp://HOST:8786"``). The FMU's bytes are sent to the cluster once (as a task,
+so that a worker's death cannot lose them); each worker process writes and extracts them once
+(cached by SHA-256) and loads the shared library once (fmpy's FMU2Slave; the per-step
+fmi2DoStep/fmi2GetReal calls go through a ctypes.PyDLL handle of the same library, which keeps the
+GIL); every task instantiates, runs and frees its own FMU instance. Results are sorted by (run,
+method), so the table does not depend on the execution order: a dask study equals a serial one
+exactly.
+A worker process that dies is restarted (by its nanny) and its runs go elsewhere; a run that kills
+every worker running it (allowed-failures + 1 times, then again when run alone) is reported as its
+task_error row, and every other run completes.
 """
 
 from __future__ import annotations
@@ -94,6 +100,8 @@ SUMMARY_METRICS = (
     "tv_U1_per_s", "tv_U2_per_s", "tv_U3_per_s", "tv_U4_per_s", "c_z", "eps_z", "c_psi", "eps_psi",
 )
 PERCENTILES = (5, 50, 95)
+# At most this many runs that dask gave up with KilledWorker are run again alone (see _run_dask).
+KILLED_RERUNS = 8
 
 
 # --- configuration and sampling ---------------------------------------------------------------------
@@ -373,15 +381,37 @@ def simulate_run(blob: FmuBlob, sample: Sample, method: int, duration: float, ou
     return row
 
 
-def task_error_row(sample: Sample, method: int, exc: BaseException) -> dict[str, Any]:
+def task_error_row(sample: Sample, method: int, exc: BaseException, worker_died: bool = False,
+                   alone: bool = True) -> dict[str, Any]:
+    """The row of a run without a result: the task raised `exc`, or (worker_died) dask gave it up
+    because the worker process running it died every time (KilledWorker; `alone`: with no other run
+    on that worker, so this run is what kills it)."""
     row = _row_base(sample, method)
-    row.update(status="task_error", failed=1, failure_reason="task_error",
-               error=f"{type(exc).__name__}: {exc}")
+    error = f"{type(exc).__name__}: {exc}"
+    if worker_died:
+        n = getattr(exc, "allowed_failures", None)
+        times = f"{n + 1} times" if isinstance(n, int) else "repeatedly"
+        what = (f"run {sample.run} ({METHODS.get(method, method)}, mass_factor {sample.mass_factor!r}, "
+                f"ixy_factor {sample.ixy_factor!r}, iz_factor {sample.iz_factor!r})")
+        if alone:
+            error = (f"worker died: {what} killed the worker process running it {times}, run alone "
+                     f"(no other run of the study on the cluster) [{error}]")
+        else:
+            error = (f"worker died: the worker process running {what} died, {times}; not run again alone "
+                     f"(more than {KILLED_RERUNS} runs lost their workers) [{error}]")
+    row.update(status="task_error", failed=1, failure_reason="task_error", error=error)
     return row
+
+
+def _fmu_bytes(blob: FmuBlob) -> FmuBlob:
+    """The dask task holding the FMU's bytes (see _run_dask)."""
+    return blob
 
 
 def _run_task(sample: Sample, method: int, *, blob: FmuBlob, duration: float, output_interval: float,
               ez_limit: float) -> dict[str, Any]:
+    # run_study looks this up by name when it submits; tests/python/test_montecarlo_errors.py
+    # replaces it (monkeypatch) with a task that kills its worker process.
     return simulate_run(blob, sample, method, duration, output_interval, ez_limit)
 
 
@@ -437,7 +467,7 @@ class StudyResult:
     wall_s: float        # from the first task submitted to the last result (cluster start excluded)
     executor: str
     fmu_sha256: str
-    startup_s: float = 0.0  # starting/connecting the cluster and scattering the FMU
+    startup_s: float = 0.0  # starting/connecting the cluster
 
     @property
     def runs_per_s(self) -> float:
@@ -491,7 +521,7 @@ def run_study(config: StudyConfig, *, serial: bool = False, scheduler: str | Non
 
 
 def _run_dask(tasks, blob, kw, scheduler, workers, take, timing) -> str:
-    from dask.distributed import Client, LocalCluster, as_completed
+    from dask.distributed import Client, KilledWorker, LocalCluster, as_completed
 
     cluster = None
     t_start = time.perf_counter()
@@ -509,19 +539,47 @@ def _run_dask(tasks, blob, kw, scheduler, workers, take, timing) -> str:
         client = Client(cluster)
         executor = f"dask LocalCluster({workers} worker{'' if workers == 1 else 's'} x 1 thread)"
     try:
-        blob_future = client.scatter(blob, broadcast=True)
+        token = uuid.uuid4().hex[:8]
+        # The FMU's bytes go to the cluster as a task that returns them, not as scattered data: when
+        # a worker dies (a run crashed it, or it was lost) with the only copy, the scheduler recomputes
+        # a task's result from its spec, while scattered data would be lost for good and every pending
+        # run cancelled with it. Each worker fetches the copy once, on its first run.
+        blob_future = client.submit(_fmu_bytes, blob, key=f"quadrotor-mc-fmu-{token}", pure=False)
         timing["t0"] = time.perf_counter()
         timing["startup_s"] = timing["t0"] - t_start
-        token = uuid.uuid4().hex[:8]
         keys = [f"quadrotor-mc-{token}-run{s.run}-m{m}" for s, m in tasks]
         futures = client.map(_run_task, [s for s, _ in tasks], [m for _, m in tasks], key=keys,
                              blob=blob_future, pure=False, **kw)
         which = {f.key: t for f, t in zip(futures, tasks)}
+        killed = []
         for fut in as_completed(futures):
+            s, m = which[fut.key]
             try:
                 row = fut.result()
-            except Exception as e:  # a worker died or the task raised: a failed run, not a crash
-                s, m = which[fut.key]
+            except KilledWorker as e:
+                killed.append((s, m, e))
+                fut.release()
+                continue
+            except Exception as e:  # the task raised (or dask cancelled it): a failed run, not a crash
+                row = task_error_row(s, m, e)
+            take(row)
+            fut.release()
+        # A worker process that dies (the run crashed it, or it was killed) is restarted by its nanny and
+        # its runs go to other workers; a run whose workers died allowed-failures + 1 times (3 + 1 by
+        # default) fails with KilledWorker. Dask charges a death to every run the worker held, the one it
+        # was running and those queued behind it, so each such run runs again alone: the ones that were
+        # only queued complete, and only a run that kills its worker by itself is reported (task_error).
+        for i, (s, m, e) in enumerate(killed):
+            if i >= KILLED_RERUNS:  # something kills every worker: no point in killing more
+                take(task_error_row(s, m, e, worker_died=True, alone=False))
+                continue
+            fut = client.submit(_run_task, s, m, key=f"quadrotor-mc-{token}-run{s.run}-m{m}-alone",
+                                blob=blob_future, pure=False, **kw)
+            try:
+                row = fut.result()
+            except KilledWorker as e:
+                row = task_error_row(s, m, e, worker_died=True)
+            except Exception as e:
                 row = task_error_row(s, m, e)
             take(row)
             fut.release()
@@ -614,16 +672,17 @@ def summary_markdown(result: StudyResult, summary: dict[str, Any]) -> str:
         f"- scenario: {c.duration:g} s, output interval {c.output_interval:g} s (control period: "
         "the FMU's, 1 ms); RMS/max/min columns are sampled at the output interval, *_ise and tv_* "
         "are exact over every control period",
-        f"- failure: FMU error (divergence) or max |e_z| > {c.ez_limit:g} m",
+        f"- failure: FMU error (divergence), task error (no result, e.g. the run killed its worker) or "
+        f"max |e_z| > {c.ez_limit:g} m",
         f"- executor: {result.executor}; wall {result.wall_s:.1f} s ({result.runs_per_s:.1f} runs/s; "
         f"cluster start {result.startup_s:.1f} s not included)",
         f"- FMU sha256: {result.fmu_sha256}", "",
-        "| method | runs | failures | failure rate | FMU errors | max\\|e_z\\| > limit |",
-        "|---|---|---|---|---|---|",
+        "| method | runs | failures | failure rate | FMU errors | task errors | max\\|e_z\\| > limit |",
+        "|---|---|---|---|---|---|---|",
     ]
     for name, e in summary.items():
         lines.append(f"| {name} | {e['runs']} | {e['failures']} | {e['failure_rate']:.3f} | "
-                     f"{e['fmu_errors']} | {e['ez_failures']} |")
+                     f"{e['fmu_errors']} | {e['task_errors']} | {e['ez_failures']} |")
     lines += ["", "Statistics over the completed runs (status ok):", "",
               "| method | metric | n | mean | std | p5 | p50 | p95 |", "|---|---|---|---|---|---|---|---|"]
     for name, e in summary.items():
@@ -732,9 +791,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         rz = e["metrics"]["rms_ez"]
         print(f"  {name:12s} failures {e['failures']}/{e['runs']} ({100 * e['failure_rate']:.1f} %), "
               f"RMS e_z p50 {rz['p50']:.3g} m, p95 {rz['p95']:.3g} m (sampled at {config.output_interval:g} s)")
-    task_errors = sum(e["task_errors"] for e in summary.values())
-    if task_errors:
-        print(f"warning: {task_errors} task(s) raised (status task_error in runs.csv)", file=sys.stderr)
+    errors = [r for r in result.rows if r["status"] == "task_error"]
+    if errors:
+        print(f"warning: {len(errors)} run(s) without a result (status task_error in runs.csv):", file=sys.stderr)
+        for r in errors[:10]:
+            print(f"  run {r['run']} {r['method_name']}: {r['error']}", file=sys.stderr)
+        if len(errors) > 10:
+            print(f"  ... and {len(errors) - 10} more", file=sys.stderr)
     print("wrote " + ", ".join(str(p) for p in files.values()))
     return 0
 
