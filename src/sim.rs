@@ -178,7 +178,7 @@ pub fn run(cfg: &SimConfig, mut on_sample: impl FnMut(&Sample)) -> Result<SimSum
         if k + 1 == n {
             break;
         }
-        ctl.step(&reference, &x).map_err(|error| SimError::Controller {
+        ctl.tune(&output).map_err(|error| SimError::Controller {
             k,
             t_s: t,
             samples_recorded: k + 1,

@@ -136,6 +136,21 @@ impl Controller {
     /// G_k → G_{k+1}. On error the controller is unchanged.
     pub fn step(&mut self, reference: &Reference, state: &State) -> Result<(), ControlError> {
         let out = self.output(reference, state)?;
+        self.tune(&out)
+    }
+
+    /// [`Controller::step`] on an output already computed: `out` must be what
+    /// [`Controller::output`] returned for this sample with the current gains (a sampled-data
+    /// loop has it at hand, and the control law is the costliest part of a step). Identical
+    /// to `step(reference, state)` for that sample. An output computed with other gains or
+    /// learning rates (a stale one) is refused. On error the controller is unchanged.
+    pub fn tune(&mut self, out: &ControlOutput) -> Result<(), ControlError> {
+        if out.gains != self.tuner.gains() || (out.alpha_z, out.alpha_psi) != (self.tuner.alpha_z, self.tuner.alpha_psi) {
+            return Err(ControlError::InvalidState(format!(
+                "tuning on an output computed with other gains ({:?}, alpha {} / {}) than the current ({:?}, alpha {} / {})",
+                out.gains, out.alpha_z, out.alpha_psi, self.tuner.gains(), self.tuner.alpha_z, self.tuner.alpha_psi
+            )));
+        }
         self.tuner.step(&self.config, &out.tuning_sample())
     }
 
@@ -417,6 +432,35 @@ mod tests {
                 // ... and the remainder second order
                 let order2 = r2[i] / r2h[i];
                 assert!(order2 > 3.0, "{tag}: r2 ratio {order2} ({} / {})", r2[i], r2h[i]);
+            }
+        }
+    }
+
+    #[test]
+    fn tuning_on_the_computed_output_equals_a_step_and_refuses_a_stale_one() {
+        let traj = Trajectory::table3();
+        for method in [Method::TwoSmc, Method::StandardBp, Method::ImprovedBp] {
+            let p = PlantParams::TABLE1;
+            let mut a = Controller::new(ControllerConfig::paper(method)).unwrap();
+            let mut b = a;
+            let mut x = State::zeros();
+            for k in 0..3000u32 {
+                let t = f64::from(k) * 1e-3;
+                let r = traj.update(t);
+                let out = b.output(&r, &x).unwrap();
+                a.step(&r, &x).unwrap();
+                b.tune(&out).unwrap();
+                assert_eq!(a.tuner(), b.tuner(), "{method:?} at k = {k}");
+                advance(&p, &mut x, &out.u, t, 1e-3, 1e-3).unwrap();
+                if method == Method::TwoSmc {
+                    continue;
+                }
+                // `out` was computed with the gains before this tuning step: now stale.
+                if a.gains() != out.gains {
+                    let before = *b.tuner();
+                    assert!(matches!(b.tune(&out), Err(ControlError::InvalidState(_))), "{method:?} at k = {k}");
+                    assert_eq!(*b.tuner(), before, "a refused tuning changes nothing");
+                }
             }
         }
     }

@@ -228,7 +228,7 @@ impl Model for ClosedLoop {
                 None => self.sample(&ctl, t, &x)?,
             };
             metrics = metrics.with(k, self.period_s, &s.reference, &x, &s.output.u);
-            ctl.step(&s.reference, &x).map_err(|e| format!("controller tuning step at t = {t} s: {e}"))?;
+            ctl.tune(&s.output).map_err(|e| format!("controller tuning step at t = {t} s: {e}"))?;
             dynamics::advance(&self.plant, &mut x, &s.output.u, t, self.period_s, self.max_step_s)
                 .map_err(|e| format!("plant: {e}"))?;
             k += 1;

@@ -5,7 +5,9 @@
 //! state, computed when read; `fmi2DoStep` runs the tuning on the sample at the step's start.
 #![forbid(unsafe_code)]
 
-use crate::control::{Controller, ControllerConfig, NominalParams};
+use std::cell::Cell;
+
+use crate::control::{ControlOutput, Controller, ControllerConfig, NominalParams};
 use crate::dynamics::State;
 use crate::model::generated::smc_bp_controller::Vars;
 use crate::model::{require_positive, Model, VarInfo};
@@ -14,6 +16,22 @@ use crate::trajectory::Reference;
 #[derive(Clone, Debug)]
 pub struct SmcBpControllerFmu {
     pub controller: Controller,
+    /// The output last computed by `compute_outputs`, with the inputs it was computed from: a
+    /// `fmi2DoStep` on the same inputs tunes on it instead of evaluating the control law again
+    /// (the host reads U before stepping, so this is the common case). A pure cache: the
+    /// result is the same with or without it. Cleared by every tuning step.
+    last: Cell<Option<(Inputs, ControlOutput)>>,
+}
+
+/// The controller's inputs exactly as read from the variables (compared bit for bit).
+type Inputs = (Reference, State);
+
+fn same_inputs(a: &Inputs, b: &Inputs) -> bool {
+    fn same(a: &[f64], b: &[f64]) -> bool {
+        a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+    }
+    let ((ra, xa), (rb, xb)) = (a, b);
+    same(&ra.x, &rb.x) && same(&ra.y, &rb.y) && same(&ra.z, &rb.z) && same(&ra.psi, &rb.psi) && same(xa.as_slice(), xb.as_slice())
 }
 
 /// The controller configuration described by the parameter values.
@@ -67,19 +85,24 @@ impl Model for SmcBpControllerFmu {
     fn configure(v: &Vars) -> Result<Self, String> {
         let config = config_of(v)?;
         let controller = Controller::new(config).map_err(|e| e.to_string())?;
-        Ok(SmcBpControllerFmu { controller })
+        Ok(SmcBpControllerFmu { controller, last: Cell::new(None) })
     }
 
     fn compute_outputs(&self, v: &mut Vars, _time_s: f64) -> Result<(), String> {
-        let (r, x) = inputs_of(v);
-        let o = self.controller.output(&r, &x).map_err(|e| e.to_string())?;
+        let inputs = inputs_of(v);
+        let o = self.controller.output(&inputs.0, &inputs.1).map_err(|e| e.to_string())?;
         store_controller_outputs!(&mut *v, o);
+        self.last.set(Some((inputs, o)));
         Ok(())
     }
 
     fn do_step(&mut self, v: &mut Vars, _t_s: f64, _h_s: f64) -> Result<(), String> {
-        let (r, x) = inputs_of(v);
-        self.controller.step(&r, &x).map_err(|e| e.to_string())
+        let inputs = inputs_of(v);
+        let result = match self.last.take() {
+            Some((seen, o)) if same_inputs(&seen, &inputs) => self.controller.tune(&o),
+            _ => self.controller.step(&inputs.0, &inputs.1),
+        };
+        result.map_err(|e| e.to_string())
     }
 
     const N_INTERNAL: usize = Controller::N_STATE_F64;
@@ -92,6 +115,7 @@ impl Model for SmcBpControllerFmu {
     }
 
     fn load(&mut self, values: &[f64]) -> Result<(), String> {
+        self.last.set(None);
         self.controller.set_from_f64s(values).map_err(|e| e.to_string())
     }
 }
