@@ -369,7 +369,7 @@ fn process(path: &Path, out_dir: &Path, rs: &mut String) {
         writeln!(rs, "        pub const {}: u32 = {};", v.name, v.vr).unwrap();
     }
     writeln!(rs, "    }}").unwrap();
-    writeln!(rs, "    pub static VARIABLES: [VarInfo; {}] = [", vars.len()).unwrap();
+    writeln!(rs, "    pub const VARIABLES_TABLE: [VarInfo; {}] = [", vars.len()).unwrap();
     for v in &vars {
         let ty = match v.ty { "Real" => "Real", "Boolean" => "Boolean", _ => "Integer" };
         let caus = match v.causality.as_str() { "parameter" => "Parameter", "input" => "Input", "output" => "Output", "calculatedParameter" => "CalculatedParameter", _ => "Local" };
@@ -408,6 +408,17 @@ fn process(path: &Path, out_dir: &Path, rs: &mut String) {
         .unwrap();
     }
     writeln!(rs, "    ];").unwrap();
+    writeln!(rs, "    pub static VARIABLES: [VarInfo; {n}] = VARIABLES_TABLE;", n = vars.len()).unwrap();
+    writeln!(rs, "    pub static ACCESS: [Access; {n}] = access_table(&VARIABLES_TABLE);", n = vars.len()).unwrap();
+    let computed: Vec<&Var> = vars.iter().filter(|v| matches!(v.causality.as_str(), "output" | "local" | "calculatedParameter")).collect();
+    writeln!(rs, "    /// The variables the model writes (outputs, locals, calculated parameters).").unwrap();
+    writeln!(rs, "    #[derive(Clone, Copy, Debug, PartialEq)]").unwrap();
+    writeln!(rs, "    pub struct Computed {{").unwrap();
+    for v in &computed {
+        let t = match v.ty { "Real" => "f64", "Boolean" => "bool", _ => "i32" };
+        writeln!(rs, "        pub {}: {t},", v.name).unwrap();
+    }
+    writeln!(rs, "    }}").unwrap();
     writeln!(rs, "    /// One field per declared variable; start values from the modelDescription.").unwrap();
     writeln!(rs, "    #[derive(Clone, Debug, PartialEq)]").unwrap();
     writeln!(rs, "    pub struct Vars {{").unwrap();
@@ -435,16 +446,24 @@ fn process(path: &Path, out_dir: &Path, rs: &mut String) {
     writeln!(rs, "        const GUID: &'static str = GUID;").unwrap();
     writeln!(rs, "        const LOG_CATEGORIES: &'static [&'static str] = LOG_CATEGORIES;").unwrap();
     writeln!(rs, "        fn variables() -> &'static [VarInfo] {{ &VARIABLES }}").unwrap();
+    writeln!(rs, "        #[inline] fn access() -> &'static [Access] {{ &ACCESS }}").unwrap();
+    writeln!(rs, "        type Computed = Computed;").unwrap();
+    let fields: Vec<String> = computed.iter().map(|v| format!("{n}: self.{n}", n = v.name)).collect();
+    writeln!(rs, "        #[inline] fn computed(&self) -> Computed {{ Computed {{ {} }} }}", fields.join(", ")).unwrap();
+    let assigns: Vec<String> = computed.iter().map(|v| format!("self.{n} = c.{n};", n = v.name)).collect();
+    writeln!(rs, "        #[inline] fn restore_computed(&mut self, c: &Computed) {{ {} }}", assigns.join(" ")).unwrap();
+    let creals: Vec<String> = computed.iter().filter(|v| v.ty == "Real").map(|v| format!("& self.{}.is_finite()", v.name)).collect();
+    writeln!(rs, "        #[inline] fn computed_reals_finite(&self) -> bool {{ true {} }}", creals.concat()).unwrap();
     // Every Real finite, as one branch-free expression (checked after every step).
     let reals: Vec<String> = vars.iter().filter(|v| v.ty == "Real").map(|v| format!("self.{}.is_finite()", v.name)).collect();
     writeln!(rs, "        #[inline] fn reals_finite(&self) -> bool {{ true {} }}", reals.iter().map(|r| format!("& {r}")).collect::<String>()).unwrap();
     for (kind, t, tys) in [("real", "f64", &["Real"][..]), ("integer", "i32", &["Integer", "Enumeration"][..]), ("boolean", "bool", &["Boolean"][..])] {
-        writeln!(rs, "        #[inline] fn get_{kind}(&self, vr: u32) -> Option<{t}> {{ match vr {{").unwrap();
+        writeln!(rs, "        #[inline(always)] fn get_{kind}(&self, vr: u32) -> Option<{t}> {{ match vr {{").unwrap();
         for v in vars.iter().filter(|v| tys.contains(&v.ty)) {
             writeln!(rs, "            {} => Some(self.{}),", v.vr, v.name).unwrap();
         }
         writeln!(rs, "            _ => None }} }}").unwrap();
-        writeln!(rs, "        #[inline] fn set_{kind}(&mut self, vr: u32, value: {t}) -> bool {{ match vr {{").unwrap();
+        writeln!(rs, "        #[inline(always)] fn set_{kind}(&mut self, vr: u32, value: {t}) -> bool {{ match vr {{").unwrap();
         for v in vars.iter().filter(|v| tys.contains(&v.ty)) {
             writeln!(rs, "            {} => {{ self.{} = value; true }}", v.vr, v.name).unwrap();
         }

@@ -2,7 +2,7 @@
 //! FMU state. Plain safe Rust; [`crate::fmi2`] is the thin C shim in front of it.
 #![forbid(unsafe_code)]
 
-use crate::model::{Causality, Initial, Model, VarInfo, VarStore, VarType};
+use crate::model::{Access, Causality, Model, VarInfo, VarStore, VarType};
 
 /// fmi2Status.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -463,6 +463,62 @@ impl<M: Model> Instance<M> {
         }
     }
 
+    /// The [`Access`] flag a variable needs to be settable in the current state (0: none is).
+    #[inline]
+    fn settable_flag(&self) -> u16 {
+        match self.state {
+            FmiState::Instantiated => Access::SET_INSTANTIATED,
+            FmiState::InitializationMode => Access::SET_INITIALIZATION,
+            FmiState::StepComplete => Access::SET_STEP,
+            // No variable has every flag: refused below with the state named.
+            _ => u16::MAX,
+        }
+    }
+
+    /// The full checks of one value the fast path of `set_real` did not accept: the refusal
+    /// (logged, naming the reason), or the variable's access flags if it is acceptable after
+    /// all (the two paths agree, so that does not happen; kept correct regardless).
+    #[cold]
+    #[inline(never)]
+    fn set_real_slow(&self, vr: u32, v: f64) -> Result<u16, Status> {
+        let info = self.lookup(Call::SetReal, vr, VarType::Real)?;
+        self.check_settable(Call::SetReal, info)?;
+        // One test for the accepted case (NaN fails every comparison).
+        if !(v.is_finite() && v >= info.min && v <= info.max) {
+            return Err(self.real_rejected(info, v));
+        }
+        Ok(Access::of(info).flags)
+    }
+
+    /// Check the value references of a get call (known, of type `ty`), and bring the
+    /// calculated outputs up to date if one of them is one.
+    #[inline]
+    fn check_gets(&mut self, call: Call, vrs: &[u32], flag: u16, ty: VarType) -> Result<(), Status> {
+        let table = M::Vars::access();
+        let (mut all_flags, mut any_flags) = (u16::MAX, 0);
+        let mut known = true;
+        for &vr in vrs {
+            match table.get(vr as usize) {
+                Some(a) => {
+                    all_flags &= a.flags;
+                    any_flags |= a.flags;
+                }
+                None => known = false,
+            }
+        }
+        if !known || all_flags & flag == 0 {
+            // Name the first reference that is unknown or of another type.
+            for &vr in vrs {
+                self.lookup(call, vr, ty)?;
+            }
+        }
+        let calculated = any_flags;
+        if calculated & Access::CALCULATED != 0 {
+            self.refresh_outputs(call)?;
+        }
+        Ok(())
+    }
+
     /// Make sure the calculated outputs are up to date.
     fn refresh_outputs(&mut self, call: Call) -> Result<(), Status> {
         if !self.outputs_dirty {
@@ -472,7 +528,7 @@ impl<M: Model> Instance<M> {
         // Committed only if every value is finite: a host never reads a NaN or an infinity with
         // fmi2OK, and a saved FMU state never holds one. Computed in place with a backup (one
         // copy), restored on failure.
-        let backup = self.vars.clone();
+        let backup = self.vars.computed();
         let result = if self.params_dirty || self.model.is_none() {
             M::configure(&self.vars).and_then(|m| m.compute_outputs(&mut self.vars, t))
         } else {
@@ -485,19 +541,21 @@ impl<M: Model> Instance<M> {
                 Ok(())
             }
             Err(msg) => {
-                self.vars = backup;
+                self.vars.restore_computed(&backup);
                 Err(self.err(format!("{}: {msg}", call.name())))
             }
         }
     }
 
-    /// A message naming the first Real variable (or internal value of `model`) that is not
-    /// finite, if any. `internal` is scratch space for the model's values (reused: no
-    /// allocation once it has `M::N_INTERNAL` capacity).
+    /// A message naming the first computed Real variable (or internal value of `model`) that
+    /// is not finite, if any. The other variables are finite already (fmi2SetReal and the
+    /// FMU-state restore refuse anything else, and models do not write them). `internal` is
+    /// scratch space for the model's values (reused: no allocation once it has
+    /// `M::N_INTERNAL` capacity).
     #[inline]
     fn first_non_finite(vars: &M::Vars, model: Option<&M>, internal: &mut Vec<f64>) -> Option<String> {
         // The common case in one straight-line test; the search names the culprit.
-        if !vars.reals_finite() {
+        if !vars.computed_reals_finite() {
             for info in M::Vars::variables() {
                 if info.ty == VarType::Real {
                     let v = vars.get_real(info.vr).unwrap_or(0.0);
@@ -517,14 +575,6 @@ impl<M: Model> Instance<M> {
             }
         }
         None
-    }
-
-    fn needs_outputs(infos: impl Iterator<Item = &'static VarInfo>) -> bool {
-        let mut any = false;
-        for i in infos {
-            any |= i.initial == Initial::Calculated;
-        }
-        any
     }
 
     fn configure(&mut self, call: Call) -> Result<(), Status> {
@@ -865,89 +915,96 @@ impl<M: Model> Component for Instance<M> {
     }
 
     fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
-        let mut need = false;
-        for vr in vrs {
-            match self.lookup(Call::GetReal, *vr, VarType::Real) {
-                Ok(info) => need |= Self::needs_outputs(std::iter::once(info)),
-                Err(s) => return s,
-            }
+        match self.check_gets(Call::GetReal, vrs, Access::REAL, VarType::Real) {
+            Ok(()) => {}
+            Err(s) => return s,
         }
-        if need {
-            if let Err(s) = self.refresh_outputs(Call::GetReal) {
-                return s;
-            }
-        }
-        for (o, vr) in out.iter_mut().zip(vrs) {
-            *o = self.vars.get_real(*vr).unwrap_or(f64::NAN);
+        let n = vrs.len().min(out.len());
+        let (vrs, out) = (&vrs[..n], &mut out[..n]);
+        for i in 0..n {
+            out[i] = self.vars.get_real(vrs[i]).unwrap_or(f64::NAN);
         }
         Status::Ok
     }
 
     fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
-        let mut need = false;
-        for vr in vrs {
-            match self.lookup(Call::GetInteger, *vr, VarType::Integer) {
-                Ok(info) => need |= Self::needs_outputs(std::iter::once(info)),
-                Err(s) => return s,
-            }
+        match self.check_gets(Call::GetInteger, vrs, Access::INTEGER, VarType::Integer) {
+            Ok(()) => {}
+            Err(s) => return s,
         }
-        if need {
-            if let Err(s) = self.refresh_outputs(Call::GetInteger) {
-                return s;
-            }
-        }
-        for (o, vr) in out.iter_mut().zip(vrs) {
-            *o = self.vars.get_integer(*vr).unwrap_or(0);
+        let n = vrs.len().min(out.len());
+        let (vrs, out) = (&vrs[..n], &mut out[..n]);
+        for i in 0..n {
+            out[i] = self.vars.get_integer(vrs[i]).unwrap_or(0);
         }
         Status::Ok
     }
 
     fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Status {
-        let mut need = false;
-        for vr in vrs {
-            match self.lookup(Call::GetBoolean, *vr, VarType::Boolean) {
-                Ok(info) => need |= Self::needs_outputs(std::iter::once(info)),
-                Err(s) => return s,
-            }
+        match self.check_gets(Call::GetBoolean, vrs, Access::BOOLEAN, VarType::Boolean) {
+            Ok(()) => {}
+            Err(s) => return s,
         }
-        if need {
-            if let Err(s) = self.refresh_outputs(Call::GetBoolean) {
-                return s;
-            }
-        }
-        for (o, vr) in out.iter_mut().zip(vrs) {
-            *o = self.vars.get_boolean(*vr).unwrap_or(false);
+        let n = vrs.len().min(out.len());
+        let (vrs, out) = (&vrs[..n], &mut out[..n]);
+        for i in 0..n {
+            out[i] = self.vars.get_boolean(vrs[i]).unwrap_or(false);
         }
         Status::Ok
     }
 
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
-        // Validate everything first: a rejected call changes nothing.
-        let mut any_parameter = false;
-        for (vr, v) in vrs.iter().zip(values) {
-            let info = match self.lookup(Call::SetReal, *vr, VarType::Real) {
-                Ok(i) => i,
-                Err(s) => return s,
+        // Validate everything first: a rejected call changes nothing. The fast path reads the
+        // packed access table; any value it does not accept outright goes through the full
+        // checks, which name the reason.
+        let need = Access::REAL | self.settable_flag();
+        let table = M::Vars::access();
+        let n = vrs.len().min(values.len());
+        let (vrs, values) = (&vrs[..n], &values[..n]);
+        // The common case in a few instructions per value: every reference known, every value
+        // finite (one vectorized test), only the bounded ones compared with their range, and
+        // the needed flags checked once on the AND of all flags. Anything else goes value by
+        // value through the full checks, which name the first refusal.
+        let mut all_flags = u16::MAX;
+        let mut any_flags = 0;
+        let mut fast = values.iter().fold(true, |ok, v| ok & v.is_finite());
+        for i in 0..n {
+            let Some(a) = table.get(vrs[i] as usize) else {
+                fast = false;
+                break;
             };
-            if let Err(s) = self.check_settable(Call::SetReal, info) {
-                return s;
+            all_flags &= a.flags;
+            any_flags |= a.flags;
+            if a.flags & Access::BOUNDED != 0 && !(values[i] >= a.min && values[i] <= a.max) {
+                fast = false;
             }
-            // One test for the accepted case (NaN fails every comparison).
-            if !(v.is_finite() && *v >= info.min && *v <= info.max) {
-                return self.real_rejected(info, *v);
-            }
-            // Inputs are checked where they are used (compute_outputs, do_step), not per value:
-            // this keeps the name match off the path that runs at every communication point.
-            if info.causality != Causality::Input {
-                if let Err(msg) = M::check_real(info, *v) {
-                    return self.err(format!("fmi2SetReal: {msg}"));
+        }
+        if !(fast && (all_flags | !need) == u16::MAX) {
+            any_flags = 0;
+            for i in 0..n {
+                match self.set_real_slow(vrs[i], values[i]) {
+                    Ok(flags) => any_flags |= flags,
+                    Err(s) => return s,
                 }
             }
-            any_parameter |= info.causality == Causality::Parameter;
         }
-        for (vr, v) in vrs.iter().zip(values) {
-            self.vars.set_real(*vr, *v);
+        // Inputs are checked where they are used (compute_outputs, do_step), not per value:
+        // this keeps the name match off the path that runs at every communication point.
+        if any_flags & Access::MODEL_CHECKED != 0 {
+            for i in 0..n {
+                if let Some(info) = M::Vars::info(vrs[i]) {
+                    if Access::of(info).flags & Access::MODEL_CHECKED != 0 {
+                        if let Err(msg) = M::check_real(info, values[i]) {
+                            return self.err(format!("fmi2SetReal: {msg}"));
+                        }
+                    }
+                }
+            }
         }
+        for i in 0..n {
+            self.vars.set_real(vrs[i], values[i]);
+        }
+        let any_parameter = any_flags & Access::PARAMETER != 0;
         // As `mark_set` on each variable, once.
         if !vrs.is_empty() && !values.is_empty() {
             self.outputs_dirty = true;
@@ -1041,7 +1098,7 @@ impl<M: Model> Component for Instance<M> {
         // The step is kept only if it succeeded and left every value finite; otherwise the
         // variables and the model are restored from a backup (one copy each). So a failed step
         // keeps the state before it exactly (readable, restorable), whatever the model did.
-        let backup = (self.vars.clone(), self.model.clone());
+        let backup = (self.vars.computed(), self.model.clone());
         let model = self.model.as_mut().expect("configured at initialization");
         let result = model
             .do_step(&mut self.vars, now, h_s)
@@ -1053,7 +1110,8 @@ impl<M: Model> Component for Instance<M> {
                 Status::Ok
             }
             Err(msg) => {
-                (self.vars, self.model) = backup;
+                self.vars.restore_computed(&backup.0);
+                self.model = backup.1;
                 let s = self.err(format!("fmi2DoStep: step from t = {now} s with h = {h_s} s failed: {msg}"));
                 self.state = FmiState::Error;
                 s

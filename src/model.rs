@@ -72,20 +72,93 @@ pub struct VarInfo {
 impl VarInfo {
     /// FMI 2.0 §2.2.7: may `fmi2SetXXX` be called on this variable before initialization
     /// (state Instantiated)?
-    pub fn settable_instantiated(&self) -> bool {
-        self.variability != Variability::Constant
-            && (matches!(self.initial, Initial::Exact | Initial::Approx) || self.causality == Causality::Input)
+    pub const fn settable_instantiated(&self) -> bool {
+        !matches!(self.variability, Variability::Constant)
+            && (matches!(self.initial, Initial::Exact | Initial::Approx) || matches!(self.causality, Causality::Input))
     }
     /// ... in Initialization Mode?
-    pub fn settable_initialization(&self) -> bool {
-        self.variability != Variability::Constant
-            && (self.initial == Initial::Exact || self.causality == Causality::Input)
+    pub const fn settable_initialization(&self) -> bool {
+        !matches!(self.variability, Variability::Constant)
+            && (matches!(self.initial, Initial::Exact) || matches!(self.causality, Causality::Input))
     }
     /// ... during stepping (StepComplete)?
-    pub fn settable_step(&self) -> bool {
-        self.causality == Causality::Input
-            || (self.causality == Causality::Parameter && self.variability == Variability::Tunable)
+    pub const fn settable_step(&self) -> bool {
+        matches!(self.causality, Causality::Input)
+            || (matches!(self.causality, Causality::Parameter) && matches!(self.variability, Variability::Tunable))
     }
+    /// Written by the model (compute_outputs, do_step), never by fmi2SetXXX: outputs, locals
+    /// and calculated parameters.
+    pub const fn computed(&self) -> bool {
+        matches!(self.causality, Causality::Output | Causality::Local | Causality::CalculatedParameter)
+    }
+}
+
+/// What the get/set fast path needs of one variable, packed (derived from its [`VarInfo`] by
+/// [`Access::of`] at compile time, so the two cannot disagree).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Access {
+    pub min: f64,
+    pub max: f64,
+    pub flags: u16,
+}
+
+impl Access {
+    pub const REAL: u16 = 1 << 0;
+    pub const INTEGER: u16 = 1 << 1;
+    pub const BOOLEAN: u16 = 1 << 2;
+    pub const SET_INSTANTIATED: u16 = 1 << 3;
+    pub const SET_INITIALIZATION: u16 = 1 << 4;
+    pub const SET_STEP: u16 = 1 << 5;
+    pub const PARAMETER: u16 = 1 << 6;
+    /// Settable and not an input: `Model::check_real` applies.
+    pub const MODEL_CHECKED: u16 = 1 << 7;
+    /// `initial = calculated`: reading it needs the outputs computed.
+    pub const CALCULATED: u16 = 1 << 8;
+    /// A declared range narrower than all finite values: `fmi2SetReal` compares against it.
+    pub const BOUNDED: u16 = 1 << 9;
+
+    pub const fn of(i: &VarInfo) -> Access {
+        let mut flags = match i.ty {
+            VarType::Real => Access::REAL,
+            VarType::Integer => Access::INTEGER,
+            VarType::Boolean => Access::BOOLEAN,
+        };
+        let settable = i.settable_instantiated() || i.settable_initialization() || i.settable_step();
+        if i.settable_instantiated() {
+            flags |= Access::SET_INSTANTIATED;
+        }
+        if i.settable_initialization() {
+            flags |= Access::SET_INITIALIZATION;
+        }
+        if i.settable_step() {
+            flags |= Access::SET_STEP;
+        }
+        if matches!(i.causality, Causality::Parameter) {
+            flags |= Access::PARAMETER;
+        }
+        if settable && !matches!(i.causality, Causality::Input) {
+            flags |= Access::MODEL_CHECKED;
+        }
+        if matches!(i.initial, Initial::Calculated) {
+            flags |= Access::CALCULATED;
+        }
+        if i.min > f64::MIN || i.max < f64::MAX {
+            flags |= Access::BOUNDED;
+        }
+        Access { min: i.min, max: i.max, flags }
+    }
+}
+
+/// The [`Access`] table of a variable table (a `const fn`: generated tables are computed by
+/// the compiler from the same `VarInfo` values the layer reads).
+pub const fn access_table<const N: usize>(vars: &[VarInfo; N]) -> [Access; N] {
+    let mut out = [Access { min: 0.0, max: 0.0, flags: 0 }; N];
+    let mut i = 0;
+    while i < N {
+        out[i] = Access::of(&vars[i]);
+        i += 1;
+    }
+    out
 }
 
 /// Generated per model: typed access to the variable values by value reference.
@@ -101,6 +174,15 @@ pub trait VarStore: Clone + Default + Send + std::fmt::Debug + 'static {
     fn get_boolean(&self, vr: u32) -> Option<bool>;
     fn set_boolean(&mut self, vr: u32, value: bool) -> bool;
 
+    /// [`Access::of`] each variable, indexed by value reference.
+    fn access() -> &'static [Access];
+
+    /// The variables the model writes ([`VarInfo::computed`]), as a copyable snapshot: what a
+    /// step or an output computation can change, so what the layer backs up to undo one.
+    type Computed: Copy + std::fmt::Debug;
+    fn computed(&self) -> Self::Computed;
+    fn restore_computed(&mut self, c: &Self::Computed);
+
     /// The declaration of value reference `vr` (references are 0..N-1, checked by build.rs).
     #[inline]
     fn info(vr: u32) -> Option<&'static VarInfo> {
@@ -110,6 +192,15 @@ pub trait VarStore: Clone + Default + Send + std::fmt::Debug + 'static {
     /// True when every Real variable is finite (build.rs generates a straight-line version).
     fn reals_finite(&self) -> bool {
         Self::variables().iter().all(|i| i.ty != VarType::Real || self.get_real(i.vr).is_none_or(f64::is_finite))
+    }
+
+    /// True when every computed Real variable is finite (build.rs generates a straight-line
+    /// version). The others are finite already: fmi2SetReal and FMU-state restore refuse
+    /// anything else, and models never write them (tests/model_writes.rs).
+    fn computed_reals_finite(&self) -> bool {
+        Self::variables()
+            .iter()
+            .all(|i| i.ty != VarType::Real || !i.computed() || self.get_real(i.vr).is_none_or(f64::is_finite))
     }
 }
 

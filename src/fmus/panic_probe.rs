@@ -11,7 +11,7 @@
 #![forbid(unsafe_code)]
 
 use super::FmuKind;
-use crate::model::{Causality, Initial, Model, Start, VarInfo, VarStore, VarType, Variability};
+use crate::model::{access_table, Access, Causality, Initial, Model, Start, VarInfo, VarStore, VarType, Variability};
 
 pub const MODEL_NAME: &str = "PanicProbe";
 pub const GUID: &str = "{7e57a11c-0000-4000-8000-70616e696321}";
@@ -49,7 +49,7 @@ const MD_XML: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="PanicProbe" guid="{7e57a11c-0000-4000-8000-70616e696321}"/>
 "#;
 
-pub static VARIABLES: [VarInfo; 4] = [
+const VARIABLES_TABLE: [VarInfo; 4] = [
     VarInfo {
         name: "u",
         vr: vr::u,
@@ -112,7 +112,10 @@ pub static VARIABLES: [VarInfo; 4] = [
     },
 ];
 
-#[derive(Clone, Debug, Default, PartialEq)]
+pub static VARIABLES: [VarInfo; 4] = VARIABLES_TABLE;
+static ACCESS: [Access; 4] = access_table(&VARIABLES_TABLE);
+
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Vars {
     pub u: f64,
     pub y: f64,
@@ -126,6 +129,17 @@ impl VarStore for Vars {
     const LOG_CATEGORIES: &'static [&'static str] = &["logStatusError", "logStatusWarning", "logAll"];
     fn variables() -> &'static [VarInfo] {
         &VARIABLES
+    }
+    fn access() -> &'static [Access] {
+        &ACCESS
+    }
+    // Small enough to back up whole.
+    type Computed = Vars;
+    fn computed(&self) -> Vars {
+        *self
+    }
+    fn restore_computed(&mut self, c: &Vars) {
+        *self = *c;
     }
     fn get_real(&self, vr: u32) -> Option<f64> {
         match vr {
