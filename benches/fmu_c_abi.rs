@@ -7,7 +7,8 @@
 //! - plant: `fmi2DoStep(h = 1 ms)` vs `dynamics::advance` (same state, same input, parameters
 //!   as run-time values; a spinning hover so the state stays bounded); also set U1..U4 + doStep
 //!   + get the 12 states;
-//! - controller: set its 30 inputs + get U1..U4 + doStep vs `Controller::output` + `step`;
+//! - controller: set its 30 inputs + get U1..U4 + doStep vs `Controller::output` + `tune`
+//!   (the plain loop's sample: the output, then the tuning on it);
 //! - trajectory: doStep + get its 18 outputs vs `Trajectory::update`.
 //!
 //! Each timed batch restarts at t = 0 every 60 000 steps (the paper scenario's length), outside
@@ -141,7 +142,7 @@ fn controller_direct() -> Routine<'static> {
     let ctl = Controller::new(black_box(ControllerConfig::paper(Method::ImprovedBp))).unwrap();
     routine(ctl, |ctl| ctl.reset(), move |ctl, _| {
         let o = ctl.output(black_box(&r), black_box(&x)).unwrap();
-        ctl.step(&r, &x).unwrap();
+        ctl.tune(&o).unwrap();
         black_box(o.u);
     })
 }
@@ -225,8 +226,14 @@ fn pairs() -> Vec<Pair> {
 }
 
 fn main() {
-    let mut c = report::criterion(root());
     let pairs = pairs();
+    let mut find = |id: &str| {
+        pairs.iter().flat_map(|p| [p.baseline, p.measured]).find(|(name, _)| *name == id).map(|(_, make)| make())
+    };
+    if report::run_one_from_env(&mut find) {
+        return;
+    }
+    let mut c = report::criterion(root());
     let mut done: Vec<(&str, &str)> = Vec::new();
     for p in &pairs {
         let mut g = c.benchmark_group(p.group);

@@ -132,3 +132,18 @@ pub fn interleaved_header(title: &str, rounds: usize) {
     println!("| benchmark | baseline | baseline | measured | ratio | target |");
     println!("|---|---|---|---|---|---|");
 }
+
+/// Instruction counting (`scripts/instructions.sh`): with `QFMU_RUN=<id>:<iterations>` in the
+/// environment the bench binary runs only routine `id` that many times (set-up included, no
+/// criterion) and exits, so that callgrind can count its instructions. Returns true if it ran.
+pub fn run_one_from_env(find: &mut dyn FnMut(&str) -> Option<Routine<'static>>) -> bool {
+    let Some(spec) = std::env::var_os("QFMU_RUN") else {
+        return false;
+    };
+    let spec = spec.to_string_lossy().into_owned();
+    let (id, n) = spec.split_once(':').unwrap_or_else(|| panic!("QFMU_RUN={spec}: expected <id>:<iterations>"));
+    let n: u64 = n.parse().unwrap_or_else(|_| panic!("QFMU_RUN={spec}: bad iteration count"));
+    let mut r = find(id).unwrap_or_else(|| panic!("QFMU_RUN={spec}: no routine '{id}'"));
+    let _ = std::hint::black_box(r(n));
+    true
+}

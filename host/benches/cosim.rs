@@ -134,8 +134,12 @@ fn routines() -> Vec<(&'static str, report::Routine<'static>)> {
 
 fn main() {
     let root = workspace();
-    let mut c = report::criterion(&root);
     let mut rs = routines();
+    let mut find = |id: &str| rs.iter().position(|(name, _)| *name == id).map(|i| rs.swap_remove(i).1);
+    if report::run_one_from_env(&mut find) {
+        return;
+    }
+    let mut c = report::criterion(&root);
     {
         let mut g = c.benchmark_group("scenario");
         g.sampling_mode(SamplingMode::Flat);
