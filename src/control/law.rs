@@ -45,8 +45,24 @@ pub struct ControlOutput {
     pub alpha_psi: f64,
 }
 
+/// The part of a [`ControlOutput`] one tuning step needs (small enough to keep).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TuningInput {
+    pub sample: TuningSample,
+    /// The gains and learning rates the output was computed with.
+    pub gains: Gains,
+    pub alpha_z: f64,
+    pub alpha_psi: f64,
+}
+
 impl ControlOutput {
     /// The quantities of this sample that the tuning of SPEC §5 uses.
+    /// What [`crate::control::Controller::tune`] uses of this output: the tuning sample and
+    /// the gains and learning rates it was computed with.
+    pub fn tuning_input(&self) -> TuningInput {
+        TuningInput { sample: self.tuning_sample(), gains: self.gains, alpha_z: self.alpha_z, alpha_psi: self.alpha_psi }
+    }
+
     pub fn tuning_sample(&self) -> TuningSample {
         TuningSample {
             e_z: self.e_z,

@@ -18,7 +18,7 @@ pub mod tuning;
 
 pub use config::{ControllerConfig, Method, NominalParams, SmcParams, TuningParams};
 pub use desired::{desired_angles, DesiredAngles, Jet2};
-pub use law::{control_law, ControlOutput};
+pub use law::{control_law, ControlOutput, TuningInput};
 pub use tuning::{gradients, Gains, TunerState, TuningSample, N_STATE_F64};
 
 use crate::dynamics::State;
@@ -145,13 +145,18 @@ impl Controller {
     /// to `step(reference, state)` for that sample. An output computed with other gains or
     /// learning rates (a stale one) is refused. On error the controller is unchanged.
     pub fn tune(&mut self, out: &ControlOutput) -> Result<(), ControlError> {
-        if out.gains != self.tuner.gains() || (out.alpha_z, out.alpha_psi) != (self.tuner.alpha_z, self.tuner.alpha_psi) {
+        self.tune_on(&out.tuning_input())
+    }
+
+    /// [`Controller::tune`] on the part of an output it uses ([`ControlOutput::tuning_input`]).
+    pub fn tune_on(&mut self, t: &TuningInput) -> Result<(), ControlError> {
+        if t.gains != self.tuner.gains() || (t.alpha_z, t.alpha_psi) != (self.tuner.alpha_z, self.tuner.alpha_psi) {
             return Err(ControlError::InvalidState(format!(
                 "tuning on an output computed with other gains ({:?}, alpha {} / {}) than the current ({:?}, alpha {} / {})",
-                out.gains, out.alpha_z, out.alpha_psi, self.tuner.gains(), self.tuner.alpha_z, self.tuner.alpha_psi
+                t.gains, t.alpha_z, t.alpha_psi, self.tuner.gains(), self.tuner.alpha_z, self.tuner.alpha_psi
             )));
         }
-        self.tuner.step(&self.config, &out.tuning_sample())
+        self.tuner.step(&self.config, &t.sample)
     }
 
     /// Serialize the internal state (bit-exact) into `out[..N_STATE_F64]`.

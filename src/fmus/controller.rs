@@ -7,7 +7,7 @@
 
 use std::cell::Cell;
 
-use crate::control::{ControlOutput, Controller, ControllerConfig, NominalParams};
+use crate::control::{Controller, ControllerConfig, NominalParams, TuningInput};
 use crate::dynamics::State;
 use crate::model::generated::smc_bp_controller::Vars;
 use crate::model::{require_positive, Model, VarInfo};
@@ -16,22 +16,28 @@ use crate::trajectory::Reference;
 #[derive(Clone, Debug)]
 pub struct SmcBpControllerFmu {
     pub controller: Controller,
-    /// The output last computed by `compute_outputs`, with the inputs it was computed from: a
-    /// `fmi2DoStep` on the same inputs tunes on it instead of evaluating the control law again
-    /// (the host reads U before stepping, so this is the common case). A pure cache: the
-    /// result is the same with or without it. Cleared by every tuning step.
-    last: Cell<Option<(Inputs, ControlOutput)>>,
+    /// What the tuning needs of the output last computed by `compute_outputs`, with the exact
+    /// bits of the inputs it was computed from: a `fmi2DoStep` on the same inputs tunes on it
+    /// instead of evaluating the control law again (the host reads U before stepping, so this
+    /// is the common case). A pure cache: the result is the same with or without it. Cleared
+    /// by every tuning step.
+    last: Cell<Option<(InputBits, TuningInput)>>,
 }
 
-/// The controller's inputs exactly as read from the variables (compared bit for bit).
-type Inputs = (Reference, State);
+/// The 30 inputs as bits (reference x, y, z, psi derivatives, then the state), compared exactly.
+type InputBits = [u64; 30];
 
-fn same_inputs(a: &Inputs, b: &Inputs) -> bool {
-    fn same(a: &[f64], b: &[f64]) -> bool {
-        a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+fn input_bits((r, x): &(Reference, State)) -> InputBits {
+    let mut b = [0u64; 30];
+    let parts: [&[f64]; 5] = [&r.x, &r.y, &r.z, &r.psi, x.as_slice()];
+    let mut i = 0;
+    for p in parts {
+        for v in p {
+            b[i] = v.to_bits();
+            i += 1;
+        }
     }
-    let ((ra, xa), (rb, xb)) = (a, b);
-    same(&ra.x, &rb.x) && same(&ra.y, &rb.y) && same(&ra.z, &rb.z) && same(&ra.psi, &rb.psi) && same(xa.as_slice(), xb.as_slice())
+    b
 }
 
 /// The controller configuration described by the parameter values.
@@ -92,16 +98,19 @@ impl Model for SmcBpControllerFmu {
         let inputs = inputs_of(v);
         let o = self.controller.output(&inputs.0, &inputs.1).map_err(|e| e.to_string())?;
         store_controller_outputs!(&mut *v, o);
-        self.last.set(Some((inputs, o)));
+        self.last.set(Some((input_bits(&inputs), o.tuning_input())));
         Ok(())
     }
 
     fn do_step(&mut self, v: &mut Vars, _t_s: f64, _h_s: f64) -> Result<(), String> {
         let inputs = inputs_of(v);
-        let result = match self.last.take() {
-            Some((seen, o)) if same_inputs(&seen, &inputs) => self.controller.tune(&o),
+        // Compared in place (no copy of the cache), all 30 words at once (no early exit).
+        let now = input_bits(&inputs);
+        let result = match self.last.get_mut() {
+            Some((seen, t)) if seen.iter().zip(&now).fold(0, |d, (a, b)| d | (a ^ b)) == 0 => self.controller.tune_on(t),
             _ => self.controller.step(&inputs.0, &inputs.1),
         };
+        *self.last.get_mut() = None;
         result.map_err(|e| e.to_string())
     }
 
