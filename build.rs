@@ -369,6 +369,13 @@ fn process(path: &Path, out_dir: &Path, rs: &mut String) {
         writeln!(rs, "        pub const {}: u32 = {};", v.name, v.vr).unwrap();
     }
     writeln!(rs, "    }}").unwrap();
+    // The Real variables are stored in one array (`Reals`, a repr(C) struct of f64 fields that
+    // bytemuck views as [f64; N]): the computed ones first, so that the layer's backup and
+    // finiteness test of what a step changes is one contiguous slice.
+    let is_computed = |v: &Var| matches!(v.causality.as_str(), "output" | "local" | "calculatedParameter");
+    let mut real_order: Vec<&Var> = vars.iter().filter(|v| v.ty == "Real" && is_computed(v)).collect();
+    let n_computed_reals = real_order.len();
+    real_order.extend(vars.iter().filter(|v| v.ty == "Real" && !is_computed(v)));
     writeln!(rs, "    pub const VARIABLES_TABLE: [VarInfo; {}] = [", vars.len()).unwrap();
     for v in &vars {
         let ty = match v.ty { "Real" => "Real", "Boolean" => "Boolean", _ => "Integer" };
@@ -400,9 +407,10 @@ fn process(path: &Path, out_dir: &Path, rs: &mut String) {
             "&[]".into()
         };
         let feed = !deps.get(&v.name).map(|d| d.is_empty()).unwrap_or(true);
+        let slot = real_order.iter().position(|r| r.name == v.name).map_or("u16::MAX".to_string(), |p| p.to_string());
         writeln!(
             rs,
-            "        VarInfo {{ name: {:?}, vr: {}, ty: VarType::{ty}, causality: Causality::{caus}, variability: Variability::{var}, initial: Initial::{init}, start: {start}, min: {min}, max: {max}, unit: {:?}, description: {:?}, enum_items: {items}, depends_on_inputs: {feed} }},",
+            "        VarInfo {{ name: {:?}, vr: {}, ty: VarType::{ty}, causality: Causality::{caus}, variability: Variability::{var}, initial: Initial::{init}, start: {start}, min: {min}, max: {max}, unit: {:?}, description: {:?}, enum_items: {items}, depends_on_inputs: {feed}, real_slot: {slot} }},",
             v.name, v.vr, v.unit, v.description
         )
         .unwrap();
@@ -410,54 +418,74 @@ fn process(path: &Path, out_dir: &Path, rs: &mut String) {
     writeln!(rs, "    ];").unwrap();
     writeln!(rs, "    pub static VARIABLES: [VarInfo; {n}] = VARIABLES_TABLE;", n = vars.len()).unwrap();
     writeln!(rs, "    pub static ACCESS: [Access; {n}] = access_table(&VARIABLES_TABLE);", n = vars.len()).unwrap();
-    let computed: Vec<&Var> = vars.iter().filter(|v| matches!(v.causality.as_str(), "output" | "local" | "calculatedParameter")).collect();
+    let start_of = |v: &Var| match (&v.start, v.ty) {
+        (None, "Real") => "0.0".to_string(),
+        (None, "Boolean") => "false".to_string(),
+        (None, _) => "0".to_string(),
+        (Some(s), "Real") => rust_f64(s, &file, &v.name),
+        (Some(s), "Boolean") => (s == "true" || s == "1").to_string(),
+        (Some(s), _) => rust_i32(s, &file, &v.name).to_string(),
+    };
+    let rust_ty = |v: &Var| match v.ty { "Real" => "f64", "Boolean" => "bool", _ => "i32" };
+    let n_reals = real_order.len();
+    let others: Vec<&Var> = vars.iter().filter(|v| v.ty != "Real").collect();
+    let computed_others: Vec<&Var> = others.iter().copied().filter(|v| is_computed(v)).collect();
+    writeln!(rs, "    pub const N_REALS: usize = {n_reals};").unwrap();
+    writeln!(rs, "    pub const N_COMPUTED_REALS: usize = {n_computed_reals};").unwrap();
+    writeln!(rs, "    /// The Real variables, one field each (computed ones first); also an [f64; N_REALS].").unwrap();
+    writeln!(rs, "    #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]").unwrap();
+    writeln!(rs, "    #[repr(C)]").unwrap();
+    writeln!(rs, "    pub struct Reals {{").unwrap();
+    for v in &real_order {
+        writeln!(rs, "        /// {} [{}] ({}, {})", v.description, v.unit, v.causality, v.variability).unwrap();
+        writeln!(rs, "        pub {}: f64,", v.name).unwrap();
+    }
+    writeln!(rs, "    }}").unwrap();
     writeln!(rs, "    /// The variables the model writes (outputs, locals, calculated parameters).").unwrap();
     writeln!(rs, "    #[derive(Clone, Copy, Debug, PartialEq)]").unwrap();
     writeln!(rs, "    pub struct Computed {{").unwrap();
-    for v in &computed {
-        let t = match v.ty { "Real" => "f64", "Boolean" => "bool", _ => "i32" };
-        writeln!(rs, "        pub {}: {t},", v.name).unwrap();
+    writeln!(rs, "        pub reals: [f64; {n_computed_reals}],").unwrap();
+    for v in &computed_others {
+        writeln!(rs, "        pub {}: {},", v.name, rust_ty(v)).unwrap();
     }
     writeln!(rs, "    }}").unwrap();
-    writeln!(rs, "    /// One field per declared variable; start values from the modelDescription.").unwrap();
+    writeln!(rs, "    /// Every declared variable: the Reals (reached by name through Deref), then the others;").unwrap();
+    writeln!(rs, "    /// start values from the modelDescription.").unwrap();
     writeln!(rs, "    #[derive(Clone, Debug, PartialEq)]").unwrap();
     writeln!(rs, "    pub struct Vars {{").unwrap();
-    for v in &vars {
-        let t = match v.ty { "Real" => "f64", "Boolean" => "bool", _ => "i32" };
+    writeln!(rs, "        pub reals: Reals,").unwrap();
+    for v in &others {
         writeln!(rs, "        /// {} [{}] ({}, {})", v.description, v.unit, v.causality, v.variability).unwrap();
-        writeln!(rs, "        pub {}: {t},", v.name).unwrap();
+        writeln!(rs, "        pub {}: {},", v.name, rust_ty(v)).unwrap();
     }
     writeln!(rs, "    }}").unwrap();
+    writeln!(rs, "    impl core::ops::Deref for Vars {{ type Target = Reals; #[inline(always)] fn deref(&self) -> &Reals {{ &self.reals }} }}").unwrap();
+    writeln!(rs, "    impl core::ops::DerefMut for Vars {{ #[inline(always)] fn deref_mut(&mut self) -> &mut Reals {{ &mut self.reals }} }}").unwrap();
     writeln!(rs, "    impl Default for Vars {{ fn default() -> Self {{ Vars {{").unwrap();
-    for v in &vars {
-        let val = match (&v.start, v.ty) {
-            (None, "Real") => "0.0".to_string(),
-            (None, "Boolean") => "false".to_string(),
-            (None, _) => "0".to_string(),
-            (Some(s), "Real") => rust_f64(s, &file, &v.name),
-            (Some(s), "Boolean") => (s == "true" || s == "1").to_string(),
-            (Some(s), _) => rust_i32(s, &file, &v.name).to_string(),
-        };
-        writeln!(rs, "        {}: {val},", v.name).unwrap();
+    writeln!(rs, "        reals: Reals {{").unwrap();
+    for v in &real_order {
+        writeln!(rs, "            {}: {},", v.name, start_of(v)).unwrap();
+    }
+    writeln!(rs, "        }},").unwrap();
+    for v in &others {
+        writeln!(rs, "        {}: {},", v.name, start_of(v)).unwrap();
     }
     writeln!(rs, "    }} }} }}").unwrap();
     writeln!(rs, "    impl VarStore for Vars {{").unwrap();
     writeln!(rs, "        const MODEL_NAME: &'static str = MODEL_NAME;").unwrap();
     writeln!(rs, "        const GUID: &'static str = GUID;").unwrap();
     writeln!(rs, "        const LOG_CATEGORIES: &'static [&'static str] = LOG_CATEGORIES;").unwrap();
+    writeln!(rs, "        const N_COMPUTED_REALS: usize = N_COMPUTED_REALS;").unwrap();
     writeln!(rs, "        fn variables() -> &'static [VarInfo] {{ &VARIABLES }}").unwrap();
     writeln!(rs, "        #[inline] fn access() -> &'static [Access] {{ &ACCESS }}").unwrap();
+    writeln!(rs, "        #[inline(always)] fn reals(&self) -> &[f64] {{ bytemuck::cast_ref::<Reals, [f64; N_REALS]>(&self.reals) }}").unwrap();
+    writeln!(rs, "        #[inline(always)] fn reals_mut(&mut self) -> &mut [f64] {{ bytemuck::cast_mut::<Reals, [f64; N_REALS]>(&mut self.reals) }}").unwrap();
     writeln!(rs, "        type Computed = Computed;").unwrap();
-    let fields: Vec<String> = computed.iter().map(|v| format!("{n}: self.{n}", n = v.name)).collect();
-    writeln!(rs, "        #[inline] fn computed(&self) -> Computed {{ Computed {{ {} }} }}", fields.join(", ")).unwrap();
-    let assigns: Vec<String> = computed.iter().map(|v| format!("self.{n} = c.{n};", n = v.name)).collect();
-    writeln!(rs, "        #[inline] fn restore_computed(&mut self, c: &Computed) {{ {} }}", assigns.join(" ")).unwrap();
-    let creals: Vec<String> = computed.iter().filter(|v| v.ty == "Real").map(|v| format!("& self.{}.is_finite()", v.name)).collect();
-    writeln!(rs, "        #[inline] fn computed_reals_finite(&self) -> bool {{ true {} }}", creals.concat()).unwrap();
-    // Every Real finite, as one branch-free expression (checked after every step).
-    let reals: Vec<String> = vars.iter().filter(|v| v.ty == "Real").map(|v| format!("self.{}.is_finite()", v.name)).collect();
-    writeln!(rs, "        #[inline] fn reals_finite(&self) -> bool {{ true {} }}", reals.iter().map(|r| format!("& {r}")).collect::<String>()).unwrap();
-    for (kind, t, tys) in [("real", "f64", &["Real"][..]), ("integer", "i32", &["Integer", "Enumeration"][..]), ("boolean", "bool", &["Boolean"][..])] {
+    let fields: Vec<String> = computed_others.iter().map(|v| format!(", {n}: self.{n}", n = v.name)).collect();
+    writeln!(rs, "        #[inline] fn computed(&self) -> Computed {{ let mut reals = [0.0; N_COMPUTED_REALS]; reals.copy_from_slice(&self.reals()[..N_COMPUTED_REALS]); Computed {{ reals{} }} }}", fields.concat()).unwrap();
+    let assigns: Vec<String> = computed_others.iter().map(|v| format!(" self.{n} = c.{n};", n = v.name)).collect();
+    writeln!(rs, "        #[inline] fn restore_computed(&mut self, c: &Computed) {{ self.reals_mut()[..N_COMPUTED_REALS].copy_from_slice(&c.reals);{} }}", assigns.concat()).unwrap();
+    for (kind, t, tys) in [("integer", "i32", &["Integer", "Enumeration"][..]), ("boolean", "bool", &["Boolean"][..])] {
         writeln!(rs, "        #[inline(always)] fn get_{kind}(&self, vr: u32) -> Option<{t}> {{ match vr {{").unwrap();
         for v in vars.iter().filter(|v| tys.contains(&v.ty)) {
             writeln!(rs, "            {} => Some(self.{}),", v.vr, v.name).unwrap();

@@ -919,10 +919,10 @@ impl<M: Model> Component for Instance<M> {
             Ok(()) => {}
             Err(s) => return s,
         }
-        let n = vrs.len().min(out.len());
-        let (vrs, out) = (&vrs[..n], &mut out[..n]);
-        for i in 0..n {
-            out[i] = self.vars.get_real(vrs[i]).unwrap_or(f64::NAN);
+        // Every reference is a known Real (checked): a copy from its slot.
+        let (table, reals) = (M::Vars::access(), self.vars.reals());
+        for (o, vr) in out.iter_mut().zip(vrs) {
+            *o = table.get(*vr as usize).and_then(|a| reals.get(a.slot as usize)).copied().unwrap_or(f64::NAN);
         }
         Status::Ok
     }
@@ -1001,8 +1001,11 @@ impl<M: Model> Component for Instance<M> {
                 }
             }
         }
+        let reals = self.vars.reals_mut();
         for i in 0..n {
-            self.vars.set_real(vrs[i], values[i]);
+            if let Some(r) = table.get(vrs[i] as usize).and_then(|a| reals.get_mut(a.slot as usize)) {
+                *r = values[i];
+            }
         }
         let any_parameter = any_flags & Access::PARAMETER != 0;
         // As `mark_set` on each variable, once.
@@ -1094,6 +1097,11 @@ impl<M: Model> Component for Instance<M> {
             if let Err(s) = self.configure(Call::DoStep) {
                 return s;
             }
+        }
+        if M::STATELESS {
+            self.clock = next;
+            self.outputs_dirty = true;
+            return Status::Ok;
         }
         // The step is kept only if it succeeded and left every value finite; otherwise the
         // variables and the model are restored from a backup (one copy each). So a failed step

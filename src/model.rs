@@ -67,6 +67,9 @@ pub struct VarInfo {
     pub enum_items: &'static [(&'static str, i32)],
     /// True for an output that depends on inputs (direct feedthrough).
     pub depends_on_inputs: bool,
+    /// For a Real: its index in [`VarStore::reals`] (computed variables first); `u16::MAX`
+    /// for the other types.
+    pub real_slot: u16,
 }
 
 impl VarInfo {
@@ -100,6 +103,8 @@ pub struct Access {
     pub min: f64,
     pub max: f64,
     pub flags: u16,
+    /// [`VarInfo::real_slot`].
+    pub slot: u16,
 }
 
 impl Access {
@@ -145,14 +150,14 @@ impl Access {
         if i.min > f64::MIN || i.max < f64::MAX {
             flags |= Access::BOUNDED;
         }
-        Access { min: i.min, max: i.max, flags }
+        Access { min: i.min, max: i.max, flags, slot: i.real_slot }
     }
 }
 
 /// The [`Access`] table of a variable table (a `const fn`: generated tables are computed by
 /// the compiler from the same `VarInfo` values the layer reads).
 pub const fn access_table<const N: usize>(vars: &[VarInfo; N]) -> [Access; N] {
-    let mut out = [Access { min: 0.0, max: 0.0, flags: 0 }; N];
+    let mut out = [Access { min: 0.0, max: 0.0, flags: 0, slot: u16::MAX }; N];
     let mut i = 0;
     while i < N {
         out[i] = Access::of(&vars[i]);
@@ -166,9 +171,30 @@ pub trait VarStore: Clone + Default + Send + std::fmt::Debug + 'static {
     const MODEL_NAME: &'static str;
     const GUID: &'static str;
     const LOG_CATEGORIES: &'static [&'static str];
+    /// Number of computed Real variables: `reals()[..N_COMPUTED_REALS]`.
+    const N_COMPUTED_REALS: usize;
     fn variables() -> &'static [VarInfo];
-    fn get_real(&self, vr: u32) -> Option<f64>;
-    fn set_real(&mut self, vr: u32, value: f64) -> bool;
+    /// Every Real variable's value, at its [`VarInfo::real_slot`].
+    fn reals(&self) -> &[f64];
+    fn reals_mut(&mut self) -> &mut [f64];
+    #[inline(always)]
+    fn get_real(&self, vr: u32) -> Option<f64> {
+        let slot = Self::access().get(vr as usize)?.slot as usize;
+        self.reals().get(slot).copied()
+    }
+    #[inline(always)]
+    fn set_real(&mut self, vr: u32, value: f64) -> bool {
+        let Some(a) = Self::access().get(vr as usize) else {
+            return false;
+        };
+        match self.reals_mut().get_mut(a.slot as usize) {
+            Some(r) => {
+                *r = value;
+                true
+            }
+            None => false,
+        }
+    }
     fn get_integer(&self, vr: u32) -> Option<i32>;
     fn set_integer(&mut self, vr: u32, value: i32) -> bool;
     fn get_boolean(&self, vr: u32) -> Option<bool>;
@@ -189,19 +215,38 @@ pub trait VarStore: Clone + Default + Send + std::fmt::Debug + 'static {
         Self::variables().get(vr as usize)
     }
 
-    /// True when every Real variable is finite (build.rs generates a straight-line version).
+    /// True when every Real variable is finite.
+    #[inline]
     fn reals_finite(&self) -> bool {
-        Self::variables().iter().all(|i| i.ty != VarType::Real || self.get_real(i.vr).is_none_or(f64::is_finite))
+        all_finite(self.reals())
     }
 
-    /// True when every computed Real variable is finite (build.rs generates a straight-line
-    /// version). The others are finite already: fmi2SetReal and FMU-state restore refuse
-    /// anything else, and models never write them (tests/model_writes.rs).
+    /// True when every computed Real variable is finite. The others are finite already:
+    /// fmi2SetReal and FMU-state restore refuse anything else, and models never write them
+    /// (tests/model_writes.rs).
+    #[inline]
     fn computed_reals_finite(&self) -> bool {
-        Self::variables()
-            .iter()
-            .all(|i| i.ty != VarType::Real || !i.computed() || self.get_real(i.vr).is_none_or(f64::is_finite))
+        all_finite(&self.reals()[..Self::N_COMPUTED_REALS])
     }
+}
+
+/// True when every value is finite, without a branch per value: 0·x is ±0 for every finite x
+/// and NaN for ±inf and NaN, so the sum is 0 exactly when all are finite (four lanes, which
+/// the compiler turns into vector multiply-adds).
+#[inline]
+pub fn all_finite(values: &[f64]) -> bool {
+    let mut acc = [0.0f64; 4];
+    let chunks = values.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for j in 0..4 {
+            acc[j] += 0.0 * c[j];
+        }
+    }
+    for (j, v) in rest.iter().enumerate() {
+        acc[j] += 0.0 * v;
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) == 0.0
 }
 
 /// A model driven by the generic FMI layer.
@@ -233,6 +278,11 @@ pub trait Model: Clone + Send + std::fmt::Debug + 'static {
 
     /// Advance from `t_s` to `t_s + h_s`. On `Err` the layer discards every change.
     fn do_step(&mut self, vars: &mut Self::Vars, t_s: f64, h_s: f64) -> Result<(), String>;
+
+    /// True for a model without state: its outputs are a function of time and parameters
+    /// (computed by [`Model::compute_outputs`] when read), so a step only advances the clock.
+    /// The layer then does not call [`Model::do_step`], nor back up or re-check anything.
+    const STATELESS: bool = false;
 
     /// Number of internal `f64` values in [`Model::save`].
     const N_INTERNAL: usize = 0;

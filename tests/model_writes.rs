@@ -112,3 +112,24 @@ fn the_check_sees_a_written_parameter() {
     inp.U1 += 1.0;
     assert!(!fixed_part_unchanged(&before, &inp));
 }
+
+/// `computed_reals_finite` (generated as a branch-free sum of 0·x) agrees with `is_finite` on
+/// every computed Real of every model, for the values where such tricks go wrong.
+fn finiteness_test_agrees<V: VarStore>() {
+    for info in V::variables().iter().filter(|i| i.ty == VarType::Real && i.computed()) {
+        for v in [0.0, -0.0, 1.0, -1e308, f64::MAX, f64::MIN_POSITIVE, 5e-324, f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+            let mut vars = V::default();
+            assert!(vars.set_real(info.vr, v));
+            assert_eq!(vars.computed_reals_finite(), v.is_finite(), "{}: {} = {v}", V::MODEL_NAME, info.name);
+            assert_eq!(vars.computed_reals_finite(), vars.reals_finite(), "{}: {} = {v}", V::MODEL_NAME, info.name);
+        }
+    }
+}
+
+#[test]
+fn generated_finiteness_test_is_exact() {
+    finiteness_test_agrees::<<Plant as Model>::Vars>();
+    finiteness_test_agrees::<<SmcBpControllerFmu as Model>::Vars>();
+    finiteness_test_agrees::<<ReferenceTrajectoryFmu as Model>::Vars>();
+    finiteness_test_agrees::<<ClosedLoop as Model>::Vars>();
+}

@@ -64,6 +64,7 @@ const VARIABLES_TABLE: [VarInfo; 4] = [
         description: "Input",
         enum_items: &[],
         depends_on_inputs: false,
+        real_slot: 2,
     },
     VarInfo {
         name: "y",
@@ -79,6 +80,7 @@ const VARIABLES_TABLE: [VarInfo; 4] = [
         description: "y = 2u + x, computed when read",
         enum_items: &[],
         depends_on_inputs: true,
+        real_slot: 0,
     },
     VarInfo {
         name: "x",
@@ -94,6 +96,7 @@ const VARIABLES_TABLE: [VarInfo; 4] = [
         description: "State, x += u h per step",
         enum_items: &[],
         depends_on_inputs: false,
+        real_slot: 1,
     },
     VarInfo {
         name: "panic_in",
@@ -109,17 +112,22 @@ const VARIABLES_TABLE: [VarInfo; 4] = [
         description: "Which hook panics (0 none, see panic_probe::hook)",
         enum_items: &[],
         depends_on_inputs: false,
+        real_slot: u16::MAX,
     },
 ];
 
 pub static VARIABLES: [VarInfo; 4] = VARIABLES_TABLE;
 static ACCESS: [Access; 4] = access_table(&VARIABLES_TABLE);
 
+/// Slots in [`Vars::r`]: the computed outputs first (as generated models order them).
+const Y: usize = 0;
+const X: usize = 1;
+const U: usize = 2;
+
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Vars {
-    pub u: f64,
-    pub y: f64,
-    pub x: f64,
+    /// y, x, u
+    pub r: [f64; 3],
     pub panic_in: i32,
 }
 
@@ -130,8 +138,15 @@ impl VarStore for Vars {
     fn variables() -> &'static [VarInfo] {
         &VARIABLES
     }
+    const N_COMPUTED_REALS: usize = 2;
     fn access() -> &'static [Access] {
         &ACCESS
+    }
+    fn reals(&self) -> &[f64] {
+        &self.r
+    }
+    fn reals_mut(&mut self) -> &mut [f64] {
+        &mut self.r
     }
     // Small enough to back up whole.
     type Computed = Vars;
@@ -140,23 +155,6 @@ impl VarStore for Vars {
     }
     fn restore_computed(&mut self, c: &Vars) {
         *self = *c;
-    }
-    fn get_real(&self, vr: u32) -> Option<f64> {
-        match vr {
-            vr::u => Some(self.u),
-            vr::y => Some(self.y),
-            vr::x => Some(self.x),
-            _ => None,
-        }
-    }
-    fn set_real(&mut self, vr: u32, value: f64) -> bool {
-        match vr {
-            vr::u => self.u = value,
-            vr::y => self.y = value,
-            vr::x => self.x = value,
-            _ => return false,
-        }
-        true
     }
     fn get_integer(&self, vr: u32) -> Option<i32> {
         (vr == vr::panic_in).then_some(self.panic_in)
@@ -203,7 +201,7 @@ impl Model for PanicProbe {
         if self.code == hook::COMPUTE_OUTPUTS {
             panic!("PanicProbe: panic in compute_outputs");
         }
-        v.y = 2.0 * v.u + v.x;
+        v.r[Y] = 2.0 * v.r[U] + v.r[X];
         Ok(())
     }
 
@@ -213,7 +211,7 @@ impl Model for PanicProbe {
             hook::DO_STEP_ANY_PAYLOAD => std::panic::panic_any(42_i32),
             _ => {}
         }
-        v.x += v.u * h_s;
+        v.r[X] += v.r[U] * h_s;
         self.steps += 1.0;
         Ok(())
     }

@@ -55,6 +55,9 @@ impl Model for ReferenceTrajectoryFmu {
         // Outputs are a function of time only; the layer recomputes them at the new time.
         Ok(())
     }
+
+    // No state: a step only moves the clock (the layer skips the backup and the checks).
+    const STATELESS: bool = true;
 }
 
 /// Equations for the FMU's documentation page.
