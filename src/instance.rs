@@ -962,20 +962,20 @@ impl<M: Model> Component for Instance<M> {
         let n = vrs.len().min(values.len());
         let (vrs, values) = (&vrs[..n], &values[..n]);
         // The common case in a few instructions per value: every reference known, every value
-        // finite (one vectorized test), only the bounded ones compared with their range, and
-        // the needed flags checked once on the AND of all flags. Anything else goes value by
-        // value through the full checks, which name the first refusal.
+        // finite (one branch-free test over the slice), only the bounded ones compared with
+        // their range, and the needed flags checked once on the AND of all flags. Anything
+        // else goes value by value through the full checks, which name the first refusal.
         let mut all_flags = u16::MAX;
         let mut any_flags = 0;
-        let mut fast = values.iter().fold(true, |ok, v| ok & v.is_finite());
-        for i in 0..n {
-            let Some(a) = table.get(vrs[i] as usize) else {
+        let mut fast = crate::model::all_finite(values);
+        for (&vr, &v) in vrs.iter().zip(values) {
+            let Some(a) = table.get(vr as usize) else {
                 fast = false;
                 break;
             };
             all_flags &= a.flags;
             any_flags |= a.flags;
-            if a.flags & Access::BOUNDED != 0 && !(values[i] >= a.min && values[i] <= a.max) {
+            if a.flags & Access::BOUNDED != 0 && !(v >= a.min && v <= a.max) {
                 fast = false;
             }
         }
@@ -1002,9 +1002,9 @@ impl<M: Model> Component for Instance<M> {
             }
         }
         let reals = self.vars.reals_mut();
-        for i in 0..n {
-            if let Some(r) = table.get(vrs[i] as usize).and_then(|a| reals.get_mut(a.slot as usize)) {
-                *r = values[i];
+        for (&vr, &v) in vrs.iter().zip(values) {
+            if let Some(r) = table.get(vr as usize).and_then(|a| reals.get_mut(a.slot as usize)) {
+                *r = v;
             }
         }
         let any_parameter = any_flags & Access::PARAMETER != 0;
