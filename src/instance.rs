@@ -317,7 +317,12 @@ impl Clock {
     /// Tolerance on a host's communication point: hosts accumulate `t += h`.
     #[inline]
     pub fn tolerance(&self) -> f64 {
-        1e-9 * self.now().abs().max(1.0)
+        Clock::tolerance_at(self.now())
+    }
+    /// [`Clock::tolerance`] at time `now_s` (already computed).
+    #[inline]
+    pub fn tolerance_at(now_s: f64) -> f64 {
+        1e-9 * now_s.abs().max(1.0)
     }
 }
 
@@ -1072,14 +1077,14 @@ impl<M: Model> Component for Instance<M> {
             return self.err(format!("fmi2DoStep: communicationStepSize = {h_s} rejected: it must be finite and > 0"));
         }
         let now = self.clock.now();
-        if !t_s.is_finite() || (t_s - now).abs() > self.clock.tolerance() {
+        let tolerance = Clock::tolerance_at(now);
+        if !t_s.is_finite() || (t_s - now).abs() > tolerance {
             return self.err(format!(
-                "fmi2DoStep: currentCommunicationPoint = {t_s} does not match the FMU's time {now} (tolerance {:e})",
-                self.clock.tolerance()
+                "fmi2DoStep: currentCommunicationPoint = {t_s} does not match the FMU's time {now} (tolerance {tolerance:e})"
             ));
         }
         if let Some(stop) = self.stop_s {
-            if now + h_s > stop + self.clock.tolerance().max(1e-9 * h_s) {
+            if now + h_s > stop + tolerance.max(1e-9 * h_s) {
                 return self.err(format!("fmi2DoStep: a step to {} passes the stopTime {stop} set by fmi2SetupExperiment", now + h_s));
             }
         }
@@ -1087,11 +1092,9 @@ impl<M: Model> Component for Instance<M> {
         // its FMU state could not be restored.
         let mut next = self.clock;
         next.advance(h_s);
-        if !next.now().is_finite() {
-            return self.err(format!(
-                "fmi2DoStep: a step of {h_s} s from t = {now} s would end at t = {} s (not finite)",
-                next.now()
-            ));
+        let then = next.now();
+        if !then.is_finite() {
+            return self.err(format!("fmi2DoStep: a step of {h_s} s from t = {now} s would end at t = {then} s (not finite)"));
         }
         if self.params_dirty {
             if let Err(s) = self.configure(Call::DoStep) {
