@@ -46,6 +46,13 @@ impl Jet2 {
         self.chain(c, -s, -c)
     }
 
+    /// `(self.sin(), self.cos())` from one `sin_cos` call (the same values, bit for bit).
+    #[inline]
+    pub fn sin_cos(self) -> (Self, Self) {
+        let (s, c) = self.v.sin_cos();
+        (self.chain(s, c, -s), self.chain(c, -s, -c))
+    }
+
     /// atan with d/du = 1/(1+u²), d²/du² = −2u/(1+u²)².
     #[inline]
     pub fn atan(self) -> Self {
@@ -126,14 +133,16 @@ pub fn desired_angles(r: &Reference, g: f64) -> Result<DesiredAngles, ControlErr
         return Err(ControlError::DesiredAngleDenominator { z_ddot_d: r.z[2], g });
     }
     let psi = Jet2::new(r.psi[0], r.psi[1], r.psi[2]);
-    let (spsi, cpsi) = (psi.sin(), psi.cos());
+    let (spsi, cpsi) = psi.sin_cos();
     let theta = ((xdd * cpsi + ydd * spsi) / den).atan();
     let phi = (theta.cos() * (xdd * spsi - ydd * cpsi) / den).atan();
     let out = DesiredAngles { phi_d: phi.to_array(), theta_d: theta.to_array() };
-    let names = ["phi_d", "phi_d_dot", "phi_d_ddot", "theta_d", "theta_d_dot", "theta_d_ddot"];
-    for (i, v) in out.phi_d.iter().chain(&out.theta_d).enumerate() {
-        if !v.is_finite() {
-            return Err(ControlError::NonFiniteOutput { name: names[i], value: *v });
+    if !crate::model::all_finite(&[phi.v, phi.d1, phi.d2, theta.v, theta.d1, theta.d2]) {
+        let names = ["phi_d", "phi_d_dot", "phi_d_ddot", "theta_d", "theta_d_dot", "theta_d_ddot"];
+        for (i, v) in out.phi_d.iter().chain(&out.theta_d).enumerate() {
+            if !v.is_finite() {
+                return Err(ControlError::NonFiniteOutput { name: names[i], value: *v });
+            }
         }
     }
     Ok(out)
@@ -209,5 +218,13 @@ mod tests {
         r.x[2] = 1.0;
         let e = desired_angles(&r, 9.8).unwrap_err();
         assert!(matches!(e, ControlError::DesiredAngleDenominator { .. }), "{e}");
+    }
+
+    #[test]
+    fn jet_sin_cos_is_sin_and_cos_bit_for_bit() {
+        for (v, d1, d2) in [(0.3, -1.2, 4.0), (-2.9, 0.0, 1e-3), (1e3, 7.0, -7.0)] {
+            let j = Jet2::new(v, d1, d2);
+            assert_eq!(j.sin_cos(), (j.sin(), j.cos()));
+        }
     }
 }
