@@ -349,6 +349,8 @@ pub struct Instance<M: Model> {
     /// Reused buffer for the model's internal values in the finiteness check of a step
     /// (allocated once, at instantiation: stepping allocates nothing).
     internal: Vec<f64>,
+    /// The model's internal values before the current step (the other half of its backup).
+    internal_before: Vec<f64>,
 }
 
 impl<M: Model> Instance<M> {
@@ -365,6 +367,7 @@ impl<M: Model> Instance<M> {
             clock: Clock::new(0.0),
             stop_s: None,
             internal: Vec::with_capacity(M::N_INTERNAL),
+            internal_before: Vec::with_capacity(M::N_INTERNAL),
         }
     }
 
@@ -574,8 +577,10 @@ impl<M: Model> Instance<M> {
             if M::N_INTERNAL > 0 {
                 internal.clear();
                 m.save(internal);
-                if let Some((i, v)) = internal.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-                    return Some(format!("internal value #{i} of the model would be {v} (not finite)"));
+                if !crate::model::all_finite(internal) {
+                    if let Some((i, v)) = internal.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                        return Some(format!("internal value #{i} of the model would be {v} (not finite)"));
+                    }
                 }
             }
         }
@@ -1107,10 +1112,16 @@ impl<M: Model> Component for Instance<M> {
             return Status::Ok;
         }
         // The step is kept only if it succeeded and left every value finite; otherwise the
-        // variables and the model are restored from a backup (one copy each). So a failed step
-        // keeps the state before it exactly (readable, restorable), whatever the model did.
-        let backup = (self.vars.computed(), self.model.clone());
+        // computed variables are restored from a copy, and the model is rebuilt from the
+        // parameters and its internal values before the step, as fmi2SetFMUstate rebuilds it
+        // (no copy of the whole model on the path every step takes). So a failed step keeps
+        // the state before it exactly (readable, restorable), whatever the model did.
+        let vars_before = self.vars.computed();
         let model = self.model.as_mut().expect("configured at initialization");
+        if M::N_INTERNAL > 0 {
+            self.internal_before.clear();
+            model.save(&mut self.internal_before);
+        }
         let result = model
             .do_step(&mut self.vars, now, h_s)
             .and_then(|()| Self::first_non_finite(&self.vars, Some(model), &mut self.internal).map_or(Ok(()), Err));
@@ -1121,10 +1132,19 @@ impl<M: Model> Component for Instance<M> {
                 Status::Ok
             }
             Err(msg) => {
-                self.vars.restore_computed(&backup.0);
-                self.model = backup.1;
+                self.vars.restore_computed(&vars_before);
                 let s = self.err(format!("fmi2DoStep: step from t = {now} s with h = {h_s} s failed: {msg}"));
                 self.state = FmiState::Error;
+                match M::configure(&self.vars).and_then(|mut m| m.load(&self.internal_before).map(|()| m)) {
+                    Ok(m) => self.model = Some(m),
+                    // Cannot happen (the same parameters configured this model before, and
+                    // `save` output is what `load` takes); if it did, nothing can be trusted.
+                    Err(e) => {
+                        self.log(Status::Fatal, &format!("fmi2DoStep: the state before the failed step cannot be rebuilt: {e}"));
+                        self.state = FmiState::Fatal;
+                        return Status::Fatal;
+                    }
+                }
                 s
             }
         }

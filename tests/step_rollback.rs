@@ -1,0 +1,89 @@
+//! A failed fmi2DoStep leaves the instance's state exactly as it was before the step. The layer
+//! restores the computed variables from a copy and rebuilds the model from its parameters and
+//! the internal values saved before the step (as fmi2SetFMUstate does), so this checks that
+//! the rebuilt model is the same model: the FMU state serialized after the failure equals the
+//! one serialized just before it (apart from the FMI state byte, now Error), for the models
+//! with internal state, after enough stepping that that state is far from its start.
+
+use quadrotor_fmu::fmus::closed_loop::ClosedLoop;
+use quadrotor_fmu::fmus::controller::SmcBpControllerFmu;
+use quadrotor_fmu::instance::{Component, Instance, Status};
+use quadrotor_fmu::model::{Model, VarStore};
+
+fn instance<M: Model>() -> Instance<M> {
+    Instance::<M>::new(Box::new(|_, _, _| {}), false)
+}
+
+fn vr<M: Model>(name: &str) -> u32 {
+    M::Vars::variables().iter().find(|v| v.name == name).unwrap_or_else(|| panic!("no variable {name}")).vr
+}
+
+/// The serialized state with the FMI state byte masked (magic, version, GUID length, GUID,
+/// then the state byte).
+fn state_bytes<M: Model>(inst: &Instance<M>) -> Vec<u8> {
+    let mut b = inst.serialize();
+    let at = 4 + 2 + 2 + M::Vars::GUID.len();
+    b[at] = 0;
+    b
+}
+
+fn init<M: Model>(inst: &mut Instance<M>) {
+    assert_eq!(inst.setup_experiment(None, 0.0, None), Status::Ok);
+    assert_eq!(inst.enter_initialization_mode(), Status::Ok);
+    assert_eq!(inst.exit_initialization_mode(), Status::Ok);
+}
+
+#[test]
+fn controller_step_refused_after_tuning_leaves_the_state_as_before() {
+    type C = SmcBpControllerFmu;
+    let mut inst = instance::<C>();
+    init(&mut inst);
+    let (z_d, phi, u1) = (vr::<C>("z_d"), vr::<C>("phi"), vr::<C>("U1"));
+    let mut u = [0.0];
+    // A climb demand the gains tune on for 2 s (the plant is not in the loop: z stays 0).
+    for k in 0..2000 {
+        assert_eq!(inst.set_real(&[z_d], &[0.5]), Status::Ok);
+        assert_eq!(inst.get_real(&[u1], &mut u), Status::Ok);
+        assert_eq!(inst.do_step(k as f64 * 1e-3, 1e-3), Status::Ok, "k = {k}");
+    }
+    let fresh = {
+        let mut f = instance::<C>();
+        init(&mut f);
+        state_bytes(&f)
+    };
+    // A measured tilt of 90 degrees: the control law, so the step, is refused.
+    assert_eq!(inst.set_real(&[phi], &[std::f64::consts::FRAC_PI_2]), Status::Ok);
+    let before = state_bytes(&inst);
+    assert_ne!(before, fresh, "2 s of tuning moved the gains");
+    assert_eq!(inst.do_step(2.0, 1e-3), Status::Error);
+    assert_eq!(state_bytes(&inst), before);
+    assert_eq!(inst.time(), 2.0);
+}
+
+#[test]
+fn closed_loop_step_failing_midway_leaves_the_state_as_before() {
+    type L = ClosedLoop;
+    let mut inst = instance::<L>();
+    // psi_d = 1.2 rad on waypoints 1..5: the loop diverges and the controller refuses a sample
+    // some seconds in (tests/robust_numeric.rs).
+    for name in ["wp1_psi", "wp2_psi", "wp3_psi", "wp4_psi", "wp5_psi"] {
+        assert_eq!(inst.set_real(&[vr::<L>(name)], &[1.2]), Status::Ok);
+    }
+    init(&mut inst);
+    let h = 1.0;
+    let mut k = 0;
+    let failed_at = loop {
+        let before = state_bytes(&inst);
+        match inst.do_step(k as f64 * h, h) {
+            Status::Ok => k += 1,
+            s => {
+                assert_eq!(s, Status::Error);
+                assert_eq!(state_bytes(&inst), before, "the failed step at t = {k} s changed the state");
+                break k;
+            }
+        }
+        assert!(k < 60, "psi_d = 1.2 rad did not make the loop fail");
+    };
+    assert!(failed_at > 0, "the failure came after some successful steps, so the state had moved");
+    assert_eq!(inst.time(), failed_at as f64 * h);
+}
