@@ -231,8 +231,8 @@ pub trait VarStore: Clone + Default + Send + std::fmt::Debug + 'static {
 }
 
 /// True when every value is finite, without a branch per value: 0·x is ±0 for every finite x
-/// and NaN for ±inf and NaN, so the sum is 0 exactly when all are finite (four lanes, which
-/// the compiler turns into vector multiply-adds).
+/// and NaN for ±inf and NaN, so the sum is 0 exactly when all are finite (four independent
+/// partial sums, for instruction-level parallelism).
 #[inline]
 pub fn all_finite(values: &[f64]) -> bool {
     let mut acc = [0.0f64; 4];
