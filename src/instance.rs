@@ -351,6 +351,68 @@ pub struct Instance<M: Model> {
     internal: Vec<f64>,
     /// The model's internal values before the current step (the other half of its backup).
     internal_before: Vec<f64>,
+    /// The references of the last fmi2SetReal calls that needed no check but finiteness.
+    set_real_seen: SetRealSeen,
+}
+
+/// Longest fmi2SetReal call whose references are remembered.
+const SET_REAL_SEEN: usize = 32;
+/// How many different reference lists are remembered (a master sets one per connection into
+/// an FMU: the controller gets two per communication point).
+const SET_REAL_LISTS: usize = 4;
+
+/// The value references of the last fmi2SetReal calls that set only variables needing no
+/// check but finiteness (unbounded inputs, no model check), each with the state it was made
+/// in and the references' slots. A host sets the same references at every communication
+/// point: when a call repeats one of these lists, only the finiteness of the values is left
+/// to check. Depends only on the static access table and the state's settable flag (part of
+/// the key), so it never goes stale.
+struct SetRealSeen {
+    lists: [SeenList; SET_REAL_LISTS],
+    /// The list to replace next (round robin).
+    next: usize,
+}
+
+struct SeenList {
+    len: usize,
+    need: u16,
+    vrs: [u32; SET_REAL_SEEN],
+    slots: [u16; SET_REAL_SEEN],
+}
+
+impl SetRealSeen {
+    const EMPTY: SetRealSeen = SetRealSeen {
+        lists: [const { SeenList { len: 0, need: 0, vrs: [0; SET_REAL_SEEN], slots: [0; SET_REAL_SEEN] } }; SET_REAL_LISTS],
+        next: 0,
+    };
+
+    /// Remember `vrs` (at most SET_REAL_SEEN of them) with their `slots` for `need`.
+    fn remember(&mut self, vrs: &[u32], need: u16, slot: impl Fn(u32) -> u16) {
+        if vrs.is_empty() || vrs.len() > SET_REAL_SEEN {
+            return;
+        }
+        let list = &mut self.lists[self.next];
+        self.next = (self.next + 1) % SET_REAL_LISTS;
+        list.len = vrs.len();
+        list.need = need;
+        for (i, &vr) in vrs.iter().enumerate() {
+            list.vrs[i] = vr;
+            list.slots[i] = slot(vr);
+        }
+    }
+
+    /// The slots of `vrs`, if they are a reference list remembered for `need`.
+    #[inline]
+    fn slots_of(&self, vrs: &[u32], need: u16) -> Option<&[u16]> {
+        let n = vrs.len();
+        if n == 0 || n > SET_REAL_SEEN {
+            return None;
+        }
+        self.lists
+            .iter()
+            .find(|l| l.len == n && l.need == need && l.vrs[0] == vrs[0] && l.vrs[..n] == *vrs)
+            .map(|l| &l.slots[..n])
+    }
 }
 
 impl<M: Model> Instance<M> {
@@ -368,6 +430,7 @@ impl<M: Model> Instance<M> {
             stop_s: None,
             internal: Vec::with_capacity(M::N_INTERNAL),
             internal_before: Vec::with_capacity(M::N_INTERNAL),
+            set_real_seen: SetRealSeen::EMPTY,
         }
     }
 
@@ -971,6 +1034,19 @@ impl<M: Model> Component for Instance<M> {
         let table = M::Vars::access();
         let n = vrs.len().min(values.len());
         let (vrs, values) = (&vrs[..n], &values[..n]);
+        // The same references as last time, all of them needing only a finiteness check.
+        if let Some(slots) = self.set_real_seen.slots_of(vrs, need) {
+            if crate::model::all_finite(values) {
+                let reals = self.vars.reals_mut();
+                for (&slot, &v) in slots.iter().zip(values) {
+                    if let Some(r) = reals.get_mut(slot as usize) {
+                        *r = v;
+                    }
+                }
+                self.outputs_dirty = true;
+                return Status::Ok;
+            }
+        }
         // The common case in a few instructions per value: every reference known, every value
         // finite (one branch-free test over the slice), only the bounded ones compared with
         // their range, and the needed flags checked once on the AND of all flags. Anything
@@ -1016,6 +1092,9 @@ impl<M: Model> Component for Instance<M> {
             if let Some(r) = table.get(vr as usize).and_then(|a| reals.get_mut(a.slot as usize)) {
                 *r = v;
             }
+        }
+        if fast && n <= SET_REAL_SEEN && any_flags & (Access::BOUNDED | Access::MODEL_CHECKED | Access::PARAMETER) == 0 {
+            self.set_real_seen.remember(vrs, need, |vr| table.get(vr as usize).map_or(u16::MAX, |a| a.slot));
         }
         let any_parameter = any_flags & Access::PARAMETER != 0;
         // As `mark_set` on each variable, once.

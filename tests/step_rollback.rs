@@ -87,3 +87,58 @@ fn closed_loop_step_failing_midway_leaves_the_state_as_before() {
     assert!(failed_at > 0, "the failure came after some successful steps, so the state had moved");
     assert_eq!(inst.time(), failed_at as f64 * h);
 }
+
+/// fmi2SetReal remembers the references of its last call that needed only a finiteness
+/// check; a repeated call then checks only that. It must refuse exactly as the full checks do.
+#[test]
+fn repeated_set_real_of_the_same_inputs_still_refuses_non_finite_values() {
+    type C = SmcBpControllerFmu;
+    let mut inst = instance::<C>();
+    init(&mut inst);
+    let inputs: Vec<u32> =
+        <C as Model>::Vars::variables().iter().filter(|v| v.causality == quadrotor_fmu::model::Causality::Input).map(|v| v.vr).collect();
+    assert_eq!(inputs.len(), 30);
+    let vals: Vec<f64> = (0..30).map(|i| 0.01 * i as f64).collect();
+    let mut back = vec![0.0; 30];
+    for round in 0..3 {
+        let v: Vec<f64> = vals.iter().map(|x| x + round as f64).collect();
+        assert_eq!(inst.set_real(&inputs, &v), Status::Ok);
+        assert_eq!(inst.get_real(&inputs, &mut back), Status::Ok);
+        assert_eq!(back, v, "round {round}");
+    }
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        let mut v = back.clone();
+        v[17] = bad;
+        let before = inst.vars().clone();
+        assert_eq!(inst.set_real(&inputs, &v), Status::Error, "{bad}");
+        assert_eq!(*inst.vars(), before, "a refused set changes nothing");
+    }
+    // The same references, in another order: a different call, checked in full, then remembered.
+    let rev: Vec<u32> = inputs.iter().rev().copied().collect();
+    let v: Vec<f64> = (0..30).map(|i| -0.5 * i as f64).collect();
+    assert_eq!(inst.set_real(&rev, &v), Status::Ok);
+    assert_eq!(inst.set_real(&rev, &v), Status::Ok);
+    assert_eq!(inst.get_real(&rev, &mut back), Status::Ok);
+    assert_eq!(back, v);
+    // Several lists in turn (a master sets one per connection), more of them than are
+    // remembered: each still sets exactly its own values and refuses a NaN.
+    let lists: Vec<Vec<u32>> = (0..6).map(|k| inputs[k * 5..k * 5 + 5].to_vec()).collect();
+    for round in 0..4 {
+        for (k, l) in lists.iter().enumerate() {
+            let v: Vec<f64> = (0..5).map(|i| (100 * round + 10 * k + i) as f64).collect();
+            assert_eq!(inst.set_real(l, &v), Status::Ok);
+            let mut got = vec![0.0; 5];
+            assert_eq!(inst.get_real(l, &mut got), Status::Ok);
+            assert_eq!(got, v, "round {round}, list {k}");
+            let mut bad = v.clone();
+            bad[k % 5] = f64::NAN;
+            assert_eq!(inst.set_real(l, &bad), Status::Error, "round {round}, list {k}");
+            assert_eq!(inst.get_real(l, &mut got), Status::Ok);
+            assert_eq!(got, v, "a refused set changes nothing");
+        }
+    }
+    // An output among them is refused (it is not settable), however often the inputs were set.
+    let mut with_output = inputs.clone();
+    with_output[3] = vr::<C>("U1");
+    assert_eq!(inst.set_real(&with_output, &vals), Status::Error);
+}
