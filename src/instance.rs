@@ -352,66 +352,74 @@ pub struct Instance<M: Model> {
     /// The model's internal values before the current step (the other half of its backup).
     internal_before: Vec<f64>,
     /// The references of the last fmi2SetReal calls that needed no check but finiteness.
-    set_real_seen: SetRealSeen,
+    set_real_seen: SeenRefs,
+    /// The references of the last fmi2GetReal calls (all known Reals).
+    get_real_seen: SeenRefs,
 }
 
-/// Longest fmi2SetReal call whose references are remembered.
-const SET_REAL_SEEN: usize = 32;
-/// How many different reference lists are remembered (a master sets one per connection into
-/// an FMU: the controller gets two per communication point).
-const SET_REAL_LISTS: usize = 4;
+/// Longest reference list that is remembered.
+const SEEN_LEN: usize = 32;
+/// How many different reference lists are remembered per call (a master sets or gets one
+/// per connection: the controller is set two per communication point).
+const SEEN_LISTS: usize = 4;
 
-/// The value references of the last fmi2SetReal calls that set only variables needing no
-/// check but finiteness (unbounded inputs, no model check), each with the state it was made
-/// in and the references' slots. A host sets the same references at every communication
-/// point: when a call repeats one of these lists, only the finiteness of the values is left
-/// to check. Depends only on the static access table and the state's settable flag (part of
-/// the key), so it never goes stale.
-struct SetRealSeen {
-    lists: [SeenList; SET_REAL_LISTS],
+/// The value references of the last fmi2SetReal / fmi2GetReal calls that passed the fast
+/// checks, each with its key (for a set, the state's settable flag) and the OR of the
+/// variables' access flags, and the references' slots. A host passes the same references at
+/// every communication point: when a call repeats one of these lists, the per-reference
+/// checks are already done. Depends only on the static access table and the key, so it never
+/// goes stale.
+struct SeenRefs {
+    lists: [SeenList; SEEN_LISTS],
     /// The list to replace next (round robin).
     next: usize,
 }
 
 struct SeenList {
     len: usize,
-    need: u16,
-    vrs: [u32; SET_REAL_SEEN],
-    slots: [u16; SET_REAL_SEEN],
+    key: u16,
+    flags: u16,
+    vrs: [u32; SEEN_LEN],
+    slots: [u16; SEEN_LEN],
 }
 
-impl SetRealSeen {
-    const EMPTY: SetRealSeen = SetRealSeen {
-        lists: [const { SeenList { len: 0, need: 0, vrs: [0; SET_REAL_SEEN], slots: [0; SET_REAL_SEEN] } }; SET_REAL_LISTS],
+impl SeenRefs {
+    const EMPTY: SeenRefs = SeenRefs {
+        lists: [const { SeenList { len: 0, key: 0, flags: 0, vrs: [0; SEEN_LEN], slots: [0; SEEN_LEN] } }; SEEN_LISTS],
         next: 0,
     };
 
-    /// Remember `vrs` (at most SET_REAL_SEEN of them) with their `slots` for `need`.
-    fn remember(&mut self, vrs: &[u32], need: u16, slot: impl Fn(u32) -> u16) {
-        if vrs.is_empty() || vrs.len() > SET_REAL_SEEN {
+    /// Remember `vrs` (1 to SEEN_LEN of them; others are not remembered) for `key`.
+    fn remember(&mut self, vrs: &[u32], key: u16, flags: u16, slot: impl Fn(u32) -> u16) {
+        if vrs.is_empty() || vrs.len() > SEEN_LEN {
             return;
         }
         let list = &mut self.lists[self.next];
-        self.next = (self.next + 1) % SET_REAL_LISTS;
+        self.next = (self.next + 1) % SEEN_LISTS;
         list.len = vrs.len();
-        list.need = need;
+        list.key = key;
+        list.flags = flags;
         for (i, &vr) in vrs.iter().enumerate() {
             list.vrs[i] = vr;
             list.slots[i] = slot(vr);
         }
     }
 
-    /// The slots of `vrs`, if they are a reference list remembered for `need`.
+    /// Which remembered list `vrs` is for `key`, if any.
     #[inline]
-    fn slots_of(&self, vrs: &[u32], need: u16) -> Option<&[u16]> {
+    fn find(&self, vrs: &[u32], key: u16) -> Option<usize> {
         let n = vrs.len();
-        if n == 0 || n > SET_REAL_SEEN {
+        if n == 0 || n > SEEN_LEN {
             return None;
         }
-        self.lists
-            .iter()
-            .find(|l| l.len == n && l.need == need && l.vrs[0] == vrs[0] && l.vrs[..n] == *vrs)
-            .map(|l| &l.slots[..n])
+        self.lists.iter().position(|l| l.len == n && l.key == key && l.vrs[0] == vrs[0] && l.vrs[..n] == *vrs)
+    }
+
+    /// The slots of list `i` (from [`SeenRefs::find`]).
+    #[inline]
+    fn slots(&self, i: usize) -> &[u16] {
+        let l = &self.lists[i];
+        &l.slots[..l.len]
     }
 }
 
@@ -430,7 +438,8 @@ impl<M: Model> Instance<M> {
             stop_s: None,
             internal: Vec::with_capacity(M::N_INTERNAL),
             internal_before: Vec::with_capacity(M::N_INTERNAL),
-            set_real_seen: SetRealSeen::EMPTY,
+            set_real_seen: SeenRefs::EMPTY,
+            get_real_seen: SeenRefs::EMPTY,
         }
     }
 
@@ -988,15 +997,33 @@ impl<M: Model> Component for Instance<M> {
     }
 
     fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
+        let n = vrs.len().min(out.len());
+        let (vrs, out) = (&vrs[..n], &mut out[..n]);
+        // The same references as an earlier call: known Reals, slots known.
+        if let Some(i) = self.get_real_seen.find(vrs, Access::REAL) {
+            if self.get_real_seen.lists[i].flags & Access::CALCULATED != 0 {
+                if let Err(s) = self.refresh_outputs(Call::GetReal) {
+                    return s;
+                }
+            }
+            let reals = self.vars.reals();
+            for (o, &slot) in out.iter_mut().zip(self.get_real_seen.slots(i)) {
+                *o = reals.get(slot as usize).copied().unwrap_or(f64::NAN);
+            }
+            return Status::Ok;
+        }
         match self.check_gets(Call::GetReal, vrs, Access::REAL, VarType::Real) {
             Ok(()) => {}
             Err(s) => return s,
         }
         // Every reference is a known Real (checked): a copy from its slot.
-        let (table, reals) = (M::Vars::access(), self.vars.reals());
+        let table = M::Vars::access();
+        let reals = self.vars.reals();
         for (o, vr) in out.iter_mut().zip(vrs) {
             *o = table.get(*vr as usize).and_then(|a| reals.get(a.slot as usize)).copied().unwrap_or(f64::NAN);
         }
+        let flags = vrs.iter().fold(0, |f, vr| f | table.get(*vr as usize).map_or(0, |a| a.flags));
+        self.get_real_seen.remember(vrs, Access::REAL, flags, |vr| table.get(vr as usize).map_or(u16::MAX, |a| a.slot));
         Status::Ok
     }
 
@@ -1035,8 +1062,9 @@ impl<M: Model> Component for Instance<M> {
         let n = vrs.len().min(values.len());
         let (vrs, values) = (&vrs[..n], &values[..n]);
         // The same references as last time, all of them needing only a finiteness check.
-        if let Some(slots) = self.set_real_seen.slots_of(vrs, need) {
+        if let Some(i) = self.set_real_seen.find(vrs, need) {
             if crate::model::all_finite(values) {
+                let slots = self.set_real_seen.slots(i);
                 let reals = self.vars.reals_mut();
                 for (&slot, &v) in slots.iter().zip(values) {
                     if let Some(r) = reals.get_mut(slot as usize) {
@@ -1093,8 +1121,8 @@ impl<M: Model> Component for Instance<M> {
                 *r = v;
             }
         }
-        if fast && n <= SET_REAL_SEEN && any_flags & (Access::BOUNDED | Access::MODEL_CHECKED | Access::PARAMETER) == 0 {
-            self.set_real_seen.remember(vrs, need, |vr| table.get(vr as usize).map_or(u16::MAX, |a| a.slot));
+        if fast && n <= SEEN_LEN && any_flags & (Access::BOUNDED | Access::MODEL_CHECKED | Access::PARAMETER) == 0 {
+            self.set_real_seen.remember(vrs, need, any_flags, |vr| table.get(vr as usize).map_or(u16::MAX, |a| a.slot));
         }
         let any_parameter = any_flags & Access::PARAMETER != 0;
         // As `mark_set` on each variable, once.

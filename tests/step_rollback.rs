@@ -142,3 +142,27 @@ fn repeated_set_real_of_the_same_inputs_still_refuses_non_finite_values() {
     with_output[3] = vr::<C>("U1");
     assert_eq!(inst.set_real(&with_output, &vals), Status::Error);
 }
+
+/// fmi2GetReal remembers the reference lists it was called with; a repeated list must still
+/// bring calculated outputs up to date, and a list with one unknown or non-Real reference is
+/// still refused.
+#[test]
+fn repeated_get_real_still_recomputes_calculated_outputs_and_refuses_bad_references() {
+    type C = SmcBpControllerFmu;
+    let mut inst = instance::<C>();
+    init(&mut inst);
+    let (z_d, u1, u4) = (vr::<C>("z_d"), vr::<C>("U1"), vr::<C>("U4"));
+    let mut seen = Vec::new();
+    for k in 0..4 {
+        assert_eq!(inst.set_real(&[z_d], &[0.1 * k as f64]), Status::Ok);
+        let mut u = [0.0; 2];
+        assert_eq!(inst.get_real(&[u1, u4], &mut u), Status::Ok);
+        seen.push(u[0]);
+    }
+    assert!(seen.windows(2).all(|w| w[1] > w[0]), "U1 follows the altitude demand: {seen:?}");
+    let mut u = [0.0; 2];
+    assert_eq!(inst.get_real(&[u1, 9999], &mut u), Status::Error);
+    let method = vr::<C>("method"); // an Enumeration, not a Real
+    assert_eq!(inst.get_real(&[u1, method], &mut u), Status::Error);
+    assert_eq!(inst.get_real(&[u1, u4], &mut u), Status::Ok);
+}
