@@ -543,7 +543,8 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// The [`Access`] flag a variable needs to be settable in the current state (0: none is).
+    /// The [`Access`] flag a variable needs to be settable in the current state (all bits in
+    /// a state where nothing is settable: no variable has them all).
     #[inline]
     fn settable_flag(&self) -> u16 {
         match self.state {
@@ -571,9 +572,10 @@ impl<M: Model> Instance<M> {
     }
 
     /// Check the value references of a get call (known, of type `ty`), and bring the
-    /// calculated outputs up to date if one of them is one.
+    /// calculated outputs up to date if one of them is one. Returns the OR of their access
+    /// flags.
     #[inline]
-    fn check_gets(&mut self, call: Call, vrs: &[u32], flag: u16, ty: VarType) -> Result<(), Status> {
+    fn check_gets(&mut self, call: Call, vrs: &[u32], flag: u16, ty: VarType) -> Result<u16, Status> {
         let table = M::Vars::access();
         let (mut all_flags, mut any_flags) = (u16::MAX, 0);
         let mut known = true;
@@ -592,11 +594,10 @@ impl<M: Model> Instance<M> {
                 self.lookup(call, vr, ty)?;
             }
         }
-        let calculated = any_flags;
-        if calculated & Access::CALCULATED != 0 {
+        if any_flags & Access::CALCULATED != 0 {
             self.refresh_outputs(call)?;
         }
-        Ok(())
+        Ok(any_flags)
     }
 
     /// Make sure the calculated outputs are up to date.
@@ -1012,43 +1013,36 @@ impl<M: Model> Component for Instance<M> {
             }
             return Status::Ok;
         }
-        match self.check_gets(Call::GetReal, vrs, Access::REAL, VarType::Real) {
-            Ok(()) => {}
+        let flags = match self.check_gets(Call::GetReal, vrs, Access::REAL, VarType::Real) {
+            Ok(flags) => flags,
             Err(s) => return s,
-        }
+        };
         // Every reference is a known Real (checked): a copy from its slot.
         let table = M::Vars::access();
         let reals = self.vars.reals();
         for (o, vr) in out.iter_mut().zip(vrs) {
             *o = table.get(*vr as usize).and_then(|a| reals.get(a.slot as usize)).copied().unwrap_or(f64::NAN);
         }
-        let flags = vrs.iter().fold(0, |f, vr| f | table.get(*vr as usize).map_or(0, |a| a.flags));
         self.get_real_seen.remember(vrs, Access::REAL, flags, |vr| table.get(vr as usize).map_or(u16::MAX, |a| a.slot));
         Status::Ok
     }
 
     fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
-        match self.check_gets(Call::GetInteger, vrs, Access::INTEGER, VarType::Integer) {
-            Ok(()) => {}
-            Err(s) => return s,
+        if let Err(s) = self.check_gets(Call::GetInteger, vrs, Access::INTEGER, VarType::Integer) {
+            return s;
         }
-        let n = vrs.len().min(out.len());
-        let (vrs, out) = (&vrs[..n], &mut out[..n]);
-        for i in 0..n {
-            out[i] = self.vars.get_integer(vrs[i]).unwrap_or(0);
+        for (o, vr) in out.iter_mut().zip(vrs) {
+            *o = self.vars.get_integer(*vr).unwrap_or(0);
         }
         Status::Ok
     }
 
     fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Status {
-        match self.check_gets(Call::GetBoolean, vrs, Access::BOOLEAN, VarType::Boolean) {
-            Ok(()) => {}
-            Err(s) => return s,
+        if let Err(s) = self.check_gets(Call::GetBoolean, vrs, Access::BOOLEAN, VarType::Boolean) {
+            return s;
         }
-        let n = vrs.len().min(out.len());
-        let (vrs, out) = (&vrs[..n], &mut out[..n]);
-        for i in 0..n {
-            out[i] = self.vars.get_boolean(vrs[i]).unwrap_or(false);
+        for (o, vr) in out.iter_mut().zip(vrs) {
+            *o = self.vars.get_boolean(*vr).unwrap_or(false);
         }
         Status::Ok
     }
@@ -1105,12 +1099,11 @@ impl<M: Model> Component for Instance<M> {
         // Inputs are checked where they are used (compute_outputs, do_step), not per value:
         // this keeps the name match off the path that runs at every communication point.
         if any_flags & Access::MODEL_CHECKED != 0 {
-            for i in 0..n {
-                if let Some(info) = M::Vars::info(vrs[i]) {
-                    if Access::of(info).flags & Access::MODEL_CHECKED != 0 {
-                        if let Err(msg) = M::check_real(info, values[i]) {
-                            return self.err(format!("fmi2SetReal: {msg}"));
-                        }
+            for (&vr, &v) in vrs.iter().zip(values) {
+                let checked = table.get(vr as usize).is_some_and(|a| a.flags & Access::MODEL_CHECKED != 0);
+                if let (true, Some(info)) = (checked, M::Vars::info(vr)) {
+                    if let Err(msg) = M::check_real(info, v) {
+                        return self.err(format!("fmi2SetReal: {msg}"));
                     }
                 }
             }
