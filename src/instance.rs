@@ -241,6 +241,7 @@ pub trait Component: Send {
     /// Log a message (errors are always logged; other statuses only with debug logging on).
     fn log(&self, status: Status, msg: &str);
     /// Refuse (and log) a call that the state machine does not allow in the current state.
+    #[inline(always)]
     fn check_call(&self, call: Call) -> Result<(), Status> {
         if allowed(call, self.state()) {
             Ok(())
@@ -248,6 +249,39 @@ pub trait Component: Send {
             self.log(Status::Error, &format!("{}: not allowed in state {:?}", call.name(), self.state()));
             Err(Status::Error)
         }
+    }
+    /// Refuse (and log) a NULL pointer argument.
+    #[cold]
+    fn null_argument(&self, call: Call, what: &str) -> Status {
+        self.log(Status::Error, &format!("{}: argument {what} is NULL", call.name()));
+        Status::Error
+    }
+    // The calls of every communication point, with their state-machine check first and then
+    // the NULL check (`None`), as every other call has them. Default methods: each instance's
+    // vtable entry runs the check and the call with static dispatch (one indirect call).
+    fn checked_get_real(&mut self, vrs: Option<&[u32]>, out: Option<&mut [f64]>) -> Status {
+        if let Err(s) = self.check_call(Call::GetReal) {
+            return s;
+        }
+        match (vrs, out) {
+            (Some(vrs), Some(out)) => self.get_real(vrs, out),
+            _ => self.null_argument(Call::GetReal, "vr or value"),
+        }
+    }
+    fn checked_set_real(&mut self, vrs: Option<&[u32]>, values: Option<&[f64]>) -> Status {
+        if let Err(s) = self.check_call(Call::SetReal) {
+            return s;
+        }
+        match (vrs, values) {
+            (Some(vrs), Some(values)) => self.set_real(vrs, values),
+            _ => self.null_argument(Call::SetReal, "vr or value"),
+        }
+    }
+    fn checked_do_step(&mut self, t_s: f64, h_s: f64) -> Status {
+        if let Err(s) = self.check_call(Call::DoStep) {
+            return s;
+        }
+        self.do_step(t_s, h_s)
     }
     /// Mark the instance Fatal (after a panic was caught).
     fn set_fatal(&mut self);
@@ -287,32 +321,71 @@ pub trait Component: Send {
 }
 
 /// Time as `anchor + n·h`: no drift from repeated addition; re-anchored when `h` changes.
+/// The current time and the time one more step of the same `h` gives are kept with it
+/// (computed once per step, read by every call).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Clock {
     pub start_s: f64,
     anchor_s: f64,
+    /// Steps since the anchor, at most [`Clock::MAX_STEPS`] (so it converts to f64 as a
+    /// signed integer, one instruction, with the same value as an unsigned conversion).
     n: u64,
     h_s: f64,
+    /// `anchor_s + n·h_s`.
+    now_s: f64,
+    /// `anchor_s + (n + 1)·h_s`: the time after a step of `h_s` (unused, and `now_s`, from
+    /// MAX_STEPS - 1 on, where the next step re-anchors).
+    next_s: f64,
 }
 
 impl Clock {
+    /// The largest step count since an anchor: re-anchored before it would pass this.
+    pub const MAX_STEPS: u64 = i64::MAX as u64;
+
     pub fn new(start_s: f64) -> Clock {
-        Clock { start_s, anchor_s: start_s, n: 0, h_s: 0.0 }
+        Clock::with(start_s, start_s, 0, 0.0)
     }
-    #[inline]
+    /// The clock with these parts, if the step count is in range.
+    pub fn from_parts(start_s: f64, anchor_s: f64, n: u64, h_s: f64) -> Option<Clock> {
+        (n <= Clock::MAX_STEPS).then(|| Clock::with(start_s, anchor_s, n, h_s))
+    }
+    #[inline(always)]
+    fn with(start_s: f64, anchor_s: f64, n: u64, h_s: f64) -> Clock {
+        let now_s = Clock::at(anchor_s, n, h_s);
+        let next_s = if n < Clock::MAX_STEPS { Clock::at(anchor_s, n + 1, h_s) } else { now_s };
+        Clock { start_s, anchor_s, n, h_s, now_s, next_s }
+    }
+    #[inline(always)]
+    fn at(anchor_s: f64, n: u64, h_s: f64) -> f64 {
+        // n <= MAX_STEPS: the signed conversion is exact where the unsigned one is.
+        anchor_s + (n as i64) as f64 * h_s
+    }
+    #[inline(always)]
     pub fn now(&self) -> f64 {
-        self.anchor_s + self.n as f64 * self.h_s
+        self.now_s
+    }
+    /// Re-anchor on a new step size, and before the step count would pass MAX_STEPS (a
+    /// restored FMU state may carry any count up to it): time must never jump back.
+    #[inline(always)]
+    fn reanchors(&self, h_s: f64) -> bool {
+        h_s.to_bits() != self.h_s.to_bits() || self.n >= Clock::MAX_STEPS - 1
+    }
+    /// The time [`Clock::advance`] by `h_s` would give (`self` is unchanged).
+    #[inline]
+    pub fn time_after(&self, h_s: f64) -> f64 {
+        if self.reanchors(h_s) {
+            Clock::at(self.now_s, 1, h_s)
+        } else {
+            self.next_s
+        }
     }
     #[inline]
     pub fn advance(&mut self, h_s: f64) {
-        // Re-anchor on a new step size, and before the step count would wrap (a restored FMU
-        // state may carry any count): time must never jump back.
-        if h_s.to_bits() != self.h_s.to_bits() || self.n == u64::MAX {
-            self.anchor_s = self.now();
-            self.n = 0;
-            self.h_s = h_s;
-        }
-        self.n += 1;
+        *self = if self.reanchors(h_s) {
+            Clock::with(self.start_s, self.now_s, 1, h_s)
+        } else {
+            Clock { n: self.n + 1, now_s: self.next_s, next_s: Clock::at(self.anchor_s, self.n + 2, h_s), ..*self }
+        };
     }
     /// Tolerance on a host's communication point: hosts accumulate `t += h`.
     #[inline]
@@ -660,6 +733,36 @@ impl<M: Model> Instance<M> {
         None
     }
 
+    /// The refusal of a `fmi2DoStep` whose arguments the fast test in `do_step` did not
+    /// accept: the first failed check, named and logged.
+    #[cold]
+    #[inline(never)]
+    fn step_refused(&self, t_s: f64, h_s: f64) -> Status {
+        if !(h_s.is_finite() && h_s > 0.0) {
+            return self.err(format!("fmi2DoStep: communicationStepSize = {h_s} rejected: it must be finite and > 0"));
+        }
+        let now = self.clock.now();
+        let tolerance = Clock::tolerance_at(now);
+        if !t_s.is_finite() || (t_s - now).abs() > tolerance {
+            return self.err(format!(
+                "fmi2DoStep: currentCommunicationPoint = {t_s} does not match the FMU's time {now} (tolerance {tolerance:e})"
+            ));
+        }
+        if let Some(stop) = self.stop_s {
+            if !(now + h_s <= stop + tolerance.max(1e-9 * h_s)) {
+                return self.err(format!("fmi2DoStep: a step to {} passes the stopTime {stop} set by fmi2SetupExperiment", now + h_s));
+            }
+        }
+        // The time after the step must be finite: a clock at +inf could never step again and
+        // its FMU state could not be restored.
+        let then = self.clock.time_after(h_s);
+        if !then.is_finite() {
+            return self.err(format!("fmi2DoStep: a step of {h_s} s from t = {now} s would end at t = {then} s (not finite)"));
+        }
+        // The fast test and these checks accept the same arguments; kept an error regardless.
+        self.err(format!("fmi2DoStep: step from t = {now} s with h = {h_s} s refused"))
+    }
+
     fn configure(&mut self, call: Call) -> Result<(), Status> {
         match M::configure(&self.vars) {
             Ok(m) => {
@@ -759,7 +862,8 @@ impl<M: Model> Instance<M> {
         if h_s < 0.0 {
             return Err(format!("step size {h_s} is negative"));
         }
-        let clock = Clock { start_s, anchor_s, n, h_s };
+        let clock = Clock::from_parts(start_s, anchor_s, n, h_s)
+            .ok_or_else(|| format!("step count {n} is out of range (at most {})", Clock::MAX_STEPS))?;
         if !clock.now().is_finite() {
             return Err("time is not finite".into());
         }
@@ -997,6 +1101,7 @@ impl<M: Model> Component for Instance<M> {
         Status::Ok
     }
 
+    #[inline(always)]
     fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
         let n = vrs.len().min(out.len());
         let (vrs, out) = (&vrs[..n], &mut out[..n]);
@@ -1047,6 +1152,7 @@ impl<M: Model> Component for Instance<M> {
         Status::Ok
     }
 
+    #[inline(always)]
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
         // Validate everything first: a rejected call changes nothing. The fast path reads the
         // packed access table; any value it does not accept outright goes through the full
@@ -1177,29 +1283,18 @@ impl<M: Model> Component for Instance<M> {
         Status::Ok
     }
 
+    #[inline(always)]
     fn do_step(&mut self, t_s: f64, h_s: f64) -> Status {
-        if !(h_s.is_finite() && h_s > 0.0) {
-            return self.err(format!("fmi2DoStep: communicationStepSize = {h_s} rejected: it must be finite and > 0"));
-        }
         let now = self.clock.now();
         let tolerance = Clock::tolerance_at(now);
-        if !t_s.is_finite() || (t_s - now).abs() > tolerance {
-            return self.err(format!(
-                "fmi2DoStep: currentCommunicationPoint = {t_s} does not match the FMU's time {now} (tolerance {tolerance:e})"
-            ));
-        }
-        if let Some(stop) = self.stop_s {
-            if now + h_s > stop + tolerance.max(1e-9 * h_s) {
-                return self.err(format!("fmi2DoStep: a step to {} passes the stopTime {stop} set by fmi2SetupExperiment", now + h_s));
-            }
-        }
-        // The time after the step must be finite: a clock at +inf could never step again and
-        // its FMU state could not be restored.
-        let mut next = self.clock;
-        next.advance(h_s);
-        let then = next.now();
-        if !then.is_finite() {
-            return self.err(format!("fmi2DoStep: a step of {h_s} s from t = {now} s would end at t = {then} s (not finite)"));
+        // The accepted case in one test (each comparison is false for a NaN); anything else
+        // goes through the checks one by one, which name the reason.
+        let ok = h_s > 0.0
+            && self.clock.time_after(h_s).is_finite()
+            && (t_s - now).abs() <= tolerance
+            && self.stop_s.is_none_or(|stop| now + h_s <= stop + tolerance.max(1e-9 * h_s));
+        if !ok {
+            return self.step_refused(t_s, h_s);
         }
         if self.params_dirty {
             if let Err(s) = self.configure(Call::DoStep) {
@@ -1207,9 +1302,25 @@ impl<M: Model> Component for Instance<M> {
             }
         }
         if M::STATELESS {
-            self.clock = next;
+            self.clock.advance(h_s);
             self.outputs_dirty = true;
             return Status::Ok;
+        }
+        const { assert!(!M::STEP_IS_ATOMIC || M::N_INTERNAL == 0, "an atomic step is only declared by a model without internal values") };
+        if M::STEP_IS_ATOMIC {
+            let model = self.model.as_mut().expect("configured at initialization");
+            return match model.do_step(&mut self.vars, now, h_s) {
+                Ok(()) => {
+                    debug_assert!(self.vars.computed_reals_finite(), "an atomic step left a computed value non-finite");
+                    self.clock.advance(h_s);
+                    self.outputs_dirty = true;
+                    Status::Ok
+                }
+                Err(msg) => {
+                    self.state = FmiState::Error;
+                    self.err(format!("fmi2DoStep: step from t = {now} s with h = {h_s} s failed: {msg}"))
+                }
+            };
         }
         // The step is kept only if it succeeded and left every value finite; otherwise the
         // computed variables are restored from a copy, and the model is rebuilt from the
@@ -1227,7 +1338,7 @@ impl<M: Model> Component for Instance<M> {
             .and_then(|()| Self::first_non_finite(&self.vars, Some(model), &mut self.internal).map_or(Ok(()), Err));
         match result {
             Ok(()) => {
-                self.clock = next;
+                self.clock.advance(h_s);
                 self.outputs_dirty = true;
                 Status::Ok
             }
@@ -1346,5 +1457,35 @@ mod tests {
         assert_eq!(c.now(), 1_000_000.0 * 1e-3);
         c.advance(0.5);
         assert_eq!(c.now(), 1000.5);
+    }
+
+    #[test]
+    fn clock_reanchors_at_the_end_of_its_step_count() {
+        assert!(Clock::from_parts(0.0, 0.0, Clock::MAX_STEPS + 1, 1.0).is_none());
+        // 2^63 - 1 steps of 2^-60 s from t = 0: t = 8 - 2^-60, which is 8.0 in f64.
+        let h = 2f64.powi(-60);
+        let mut c = Clock::from_parts(0.0, 0.0, Clock::MAX_STEPS, h).unwrap();
+        assert_eq!(c.now(), Clock::MAX_STEPS as f64 * h);
+        let before = c.now();
+        c.advance(h);
+        assert_eq!(c.n, 1);
+        assert_eq!(c.anchor_s, before);
+        assert_eq!(c.now(), before + h);
+        c.advance(h);
+        assert_eq!(c.now(), before + 2.0 * h);
+    }
+
+    #[test]
+    fn clock_time_after_is_the_time_advance_gives() {
+        let mut c = Clock::new(0.25);
+        for h in [1e-3, 1e-3, 1e-3, 0.1, 0.1, 1e-3, 7.0, 7.0] {
+            let then = c.time_after(h);
+            c.advance(h);
+            assert_eq!(then.to_bits(), c.now().to_bits(), "h = {h}");
+        }
+        let mut c = Clock::from_parts(0.0, 1.0, Clock::MAX_STEPS, 1e-3).unwrap();
+        let then = c.time_after(1e-3);
+        c.advance(1e-3);
+        assert_eq!(then.to_bits(), c.now().to_bits());
     }
 }

@@ -230,9 +230,11 @@ pub trait VarStore: Clone + Default + Send + std::fmt::Debug + 'static {
     }
 }
 
-/// True when every value is finite, without a branch per value: 0·x is ±0 for every finite x
-/// and NaN for ±inf and NaN, so the sum is 0 exactly when all are finite (four independent
-/// partial sums, for instruction-level parallelism).
+/// True when every value is finite, without a branch per value in the common case: a sum of
+/// values that includes ±inf or NaN is not finite (inf + -inf and anything + NaN are NaN), so a
+/// finite sum proves every value finite. A non-finite sum (a non-finite value, or finite values
+/// so large that the sum overflows) is settled value by value. Four independent partial sums,
+/// for instruction-level parallelism.
 #[inline]
 pub fn all_finite(values: &[f64]) -> bool {
     let mut acc = [0.0f64; 4];
@@ -240,13 +242,19 @@ pub fn all_finite(values: &[f64]) -> bool {
     let rest = chunks.remainder();
     for c in chunks {
         for j in 0..4 {
-            acc[j] += 0.0 * c[j];
+            acc[j] += c[j];
         }
     }
     for (j, v) in rest.iter().enumerate() {
-        acc[j] += 0.0 * v;
+        acc[j] += v;
     }
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) == 0.0
+    ((acc[0] + acc[1]) + (acc[2] + acc[3])).is_finite() || all_finite_each(values)
+}
+
+#[cold]
+#[inline(never)]
+fn all_finite_each(values: &[f64]) -> bool {
+    values.iter().all(|v| v.is_finite())
 }
 
 /// A model driven by the generic FMI layer.
@@ -283,6 +291,13 @@ pub trait Model: Clone + Send + std::fmt::Debug + 'static {
     /// (computed by [`Model::compute_outputs`] when read), so a step only advances the clock.
     /// The layer then does not call [`Model::do_step`], nor back up or re-check anything.
     const STATELESS: bool = false;
+
+    /// True for a model whose [`Model::do_step`] is atomic by construction: on `Err` it has
+    /// changed nothing (neither the variables nor itself), and on `Ok` every computed Real it
+    /// wrote is finite. The layer then neither backs up nor re-checks the step (the same
+    /// guarantee, kept by the model). Only for a model without internal values
+    /// (`N_INTERNAL == 0`); tests/step_rollback.rs checks the claim of each model making it.
+    const STEP_IS_ATOMIC: bool = false;
 
     /// Number of internal `f64` values in [`Model::save`].
     const N_INTERNAL: usize = 0;

@@ -687,8 +687,14 @@ fn deserialize_rejects_malformed_bytes() {
     add("negative step size".into(), with_f64(&good, lay.h, -1e-3), &["step size", "negative"]);
     // A finite anchor and step whose time overflows.
     let mut b = with_f64(&good, lay.anchor, f64::MAX);
-    b[lay.n..lay.n + 8].copy_from_slice(&u64::MAX.to_le_bytes());
+    b[lay.n..lay.n + 8].copy_from_slice(&(i64::MAX as u64).to_le_bytes());
     add("time overflows".into(), with_f64(&b, lay.h, f64::MAX), &["time is not finite"]);
+    // A step count above the clock's range (it re-anchors before reaching one).
+    for n in [i64::MAX as u64 + 1, u64::MAX] {
+        let mut b = good.clone();
+        b[lay.n..lay.n + 8].copy_from_slice(&n.to_le_bytes());
+        add(format!("step count {n}"), b, &[&format!("step count {n} is out of range")]);
+    }
     for count in [0u32, VARIABLES.len() as u32 - 1, VARIABLES.len() as u32 + 1, u32::MAX] {
         let mut b = good.clone();
         b[lay.count..lay.count + 4].copy_from_slice(&count.to_le_bytes());

@@ -113,8 +113,9 @@ fn the_check_sees_a_written_parameter() {
     assert!(!fixed_part_unchanged(&before, &inp));
 }
 
-/// `computed_reals_finite` (generated as a branch-free sum of 0·x) agrees with `is_finite` on
-/// every computed Real of every model, for the values where such tricks go wrong.
+/// `computed_reals_finite` (a branch-free sum, settled value by value when the sum is not
+/// finite) agrees with `is_finite` on every computed Real of every model, for the values where
+/// such tricks go wrong.
 fn finiteness_test_agrees<V: VarStore>() {
     for info in V::variables().iter().filter(|i| i.ty == VarType::Real && i.computed()) {
         for v in [0.0, -0.0, 1.0, -1e308, f64::MAX, f64::MIN_POSITIVE, 5e-324, f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
@@ -122,6 +123,38 @@ fn finiteness_test_agrees<V: VarStore>() {
             assert!(vars.set_real(info.vr, v));
             assert_eq!(vars.computed_reals_finite(), v.is_finite(), "{}: {} = {v}", V::MODEL_NAME, info.name);
             assert_eq!(vars.computed_reals_finite(), vars.reals_finite(), "{}: {} = {v}", V::MODEL_NAME, info.name);
+        }
+    }
+}
+
+#[test]
+fn finiteness_test_is_exact_when_the_sum_overflows_or_cancels() {
+    use quadrotor_fmu::model::all_finite;
+    let (max, inf, nan) = (f64::MAX, f64::INFINITY, f64::NAN);
+    // Finite values whose sum overflows, in one lane and across lanes; infinities that cancel
+    // to NaN; a NaN among huge values; and every length from 0 to 9 (the lanes' remainder).
+    let cases: [&[f64]; 9] = [
+        &[max, max],
+        &[max, 0.0, 0.0, 0.0, max],
+        &[max, max, max, max, max, max, max, max, -max],
+        &[-max, -max, 1.0],
+        &[inf, -inf],
+        &[1.0, inf, 2.0, -inf],
+        &[max, max, nan],
+        &[max, -inf],
+        &[],
+    ];
+    for c in cases {
+        assert_eq!(all_finite(c), c.iter().all(|v| v.is_finite()), "{c:?}");
+    }
+    for n in 0..10 {
+        for bad in 0..n {
+            let mut v = vec![max; n];
+            assert!(all_finite(&v), "{n} x MAX");
+            v[bad] = nan;
+            assert!(!all_finite(&v), "{n} x MAX with NaN at {bad}");
+            v[bad] = -inf;
+            assert!(!all_finite(&v), "{n} x MAX with -inf at {bad}");
         }
     }
 }

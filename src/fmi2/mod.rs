@@ -104,6 +104,21 @@ fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
 /// The panic boundary for every instance function: check the handle, check the call against
 /// the state machine, run `f`; a panic becomes `fmi2Fatal`.
 fn with_instance(c: fmi2Component, call: Call, f: impl FnOnce(&mut dyn Component) -> Status) -> fmi2Status {
+    with_handle(c, call, |comp| match comp.check_call(call) {
+        Ok(()) => f(comp),
+        Err(s) => s,
+    })
+}
+
+/// [`with_instance`] for a call whose `Component::checked_*` method runs the state-machine
+/// check itself (the calls of every communication point: one dynamic dispatch instead of two).
+fn with_instance_checked_by(c: fmi2Component, call: Call, f: impl FnOnce(&mut dyn Component) -> Status) -> fmi2Status {
+    with_handle(c, call, f)
+}
+
+/// The handle and panic boundary shared by every instance function.
+#[inline(always)]
+fn with_handle(c: fmi2Component, call: Call, f: impl FnOnce(&mut dyn Component) -> Status) -> fmi2Status {
     if c.is_null() {
         return Status::Error as c_int;
     }
@@ -113,12 +128,7 @@ fn with_instance(c: fmi2Component, call: Call, f: impl FnOnce(&mut dyn Component
     if h.magic != INSTANCE_MAGIC {
         return Status::Error as c_int;
     }
-    let result = catch_unwind(AssertUnwindSafe(|| {
-        if let Err(s) = h.comp.check_call(call) {
-            return s;
-        }
-        f(&mut *h.comp)
-    }));
+    let result = catch_unwind(AssertUnwindSafe(|| f(&mut *h.comp)));
     match result {
         Ok(s) => s as c_int,
         Err(p) => {
@@ -159,8 +169,7 @@ unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
 }
 
 fn null_arg(comp: &dyn Component, call: Call, what: &str) -> Status {
-    comp.log(Status::Error, &format!("{}: argument {what} is NULL", call.name()));
-    Status::Error
+    comp.null_argument(call, what)
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -325,12 +334,9 @@ pub extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetReal(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Real) -> fmi2Status {
-    with_instance(c, Call::GetReal, |comp| {
+    with_instance_checked_by(c, Call::GetReal, |comp| {
         // SAFETY: `vr` and `value` point to `nvr` elements (FMI contract).
-        let (Some(vrs), Some(out)) = (unsafe { slice(vr, nvr) }, unsafe { slice_mut(value, nvr) }) else {
-            return null_arg(comp, Call::GetReal, "vr or value");
-        };
-        comp.get_real(vrs, out)
+        comp.checked_get_real(unsafe { slice(vr, nvr) }, unsafe { slice_mut(value, nvr) })
     })
 }
 
@@ -385,12 +391,9 @@ pub unsafe extern "C" fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueRef
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Real) -> fmi2Status {
-    with_instance(c, Call::SetReal, |comp| {
+    with_instance_checked_by(c, Call::SetReal, |comp| {
         // SAFETY: `vr` and `value` point to `nvr` elements (FMI contract).
-        let (Some(vrs), Some(vals)) = (unsafe { slice(vr, nvr) }, unsafe { slice(value, nvr) }) else {
-            return null_arg(comp, Call::SetReal, "vr or value");
-        };
-        comp.set_real(vrs, vals)
+        comp.checked_set_real(unsafe { slice(vr, nvr) }, unsafe { slice(value, nvr) })
     })
 }
 
@@ -628,7 +631,7 @@ pub extern "C" fn fmi2DoStep(
     communicationStepSize: fmi2Real,
     _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
 ) -> fmi2Status {
-    with_instance(c, Call::DoStep, |comp| comp.do_step(currentCommunicationPoint, communicationStepSize))
+    with_instance_checked_by(c, Call::DoStep, |comp| comp.checked_do_step(currentCommunicationPoint, communicationStepSize))
 }
 
 #[no_mangle]
