@@ -7,6 +7,7 @@
 
 use quadrotor_fmu::fmus::closed_loop::ClosedLoop;
 use quadrotor_fmu::fmus::controller::SmcBpControllerFmu;
+use quadrotor_fmu::fmus::plant::Plant;
 use quadrotor_fmu::instance::{Component, Instance, Status};
 use quadrotor_fmu::model::{Model, VarStore};
 
@@ -86,6 +87,105 @@ fn closed_loop_step_failing_midway_leaves_the_state_as_before() {
     };
     assert!(failed_at > 0, "the failure came after some successful steps, so the state had moved");
     assert_eq!(inst.time(), failed_at as f64 * h);
+}
+
+/// xorshift64*: a fixed, dependency-free stream of test values.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
+    }
+    fn unit(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// A value of random sign and a magnitude from 1e-6 to 10^top, log-uniform over the
+    /// scales, or exactly 0.
+    fn up_to(&mut self, top: f64) -> f64 {
+        if self.next() % 8 == 0 {
+            return 0.0;
+        }
+        let sign = if self.next() % 2 == 0 { 1.0 } else { -1.0 };
+        sign * 10f64.powf(-6.0 + self.unit() * (top + 6.0))
+    }
+}
+
+/// The plant declares its step atomic (`Model::STEP_IS_ATOMIC`): the layer then neither backs
+/// up nor re-checks it. Hold it to that: over states and inputs of every scale up to 1e300
+/// (many steps overflow, leave the position box, or need too many sub-steps), a failed step
+/// changes no variable and not the model, and a successful one leaves every computed value
+/// finite.
+#[test]
+fn plant_step_is_atomic_as_declared() {
+    assert!(<Plant as Model>::STEP_IS_ATOMIC && <Plant as Model>::N_INTERNAL == 0);
+    type V = <Plant as Model>::Vars;
+    let mut rng = Rng(0x5eed_1234_abcd_0001);
+    let state: Vec<u32> = V::variables().iter().filter(|v| v.computed()).map(|v| v.vr).collect();
+    assert_eq!(state.len(), 12);
+    let inputs = [vr::<Plant>("U1"), vr::<Plant>("U2"), vr::<Plant>("U3"), vr::<Plant>("U4")];
+    let (mut ok, mut failed) = (0, 0);
+    for case in 0..20_000 {
+        let mut v = V::default();
+        // The largest scale of this case: from 1e-6 to 1e300.
+        let top = -6.0 + 306.0 * rng.unit().powi(2);
+        // The position box is |x|, |y|, |z| <= 1e4 m: positions mostly inside it.
+        for (i, &r) in state.iter().enumerate() {
+            let x = if i < 3 && rng.next() % 2 == 0 { (rng.unit() * 2.0 - 1.0) * 1e4 } else { rng.up_to(top) };
+            assert!(v.set_real(r, x));
+        }
+        for &r in &inputs {
+            assert!(v.set_real(r, rng.up_to(top)));
+        }
+        let h = 10f64.powf(-4.0 + 4.0 * rng.unit());
+        if rng.next() % 4 == 0 {
+            // Up to 100 sub-steps, or more than the 1e6 allowed (refused before any work).
+            let substeps = if rng.next() % 2 == 0 { 1.0 + 99.0 * rng.unit() } else { 1e6 * (1.0 + 1e3 * rng.unit()) };
+            assert!(v.set_real(vr::<Plant>("max_step"), h / substeps));
+        }
+        let mut model = Plant::configure(&v).expect("the default parameters are valid");
+        let (vars_before, model_before) = (v.clone(), format!("{model:?}"));
+        match model.do_step(&mut v, 0.0, h) {
+            Ok(()) => {
+                ok += 1;
+                assert!(v.computed_reals_finite(), "case {case}: a successful step left a non-finite value: {v:?}");
+            }
+            Err(_) => {
+                failed += 1;
+                assert_eq!(v, vars_before, "case {case}: a failed step changed the variables");
+            }
+        }
+        assert_eq!(format!("{model:?}"), model_before, "case {case}: a step changed the configured plant");
+    }
+    // Both outcomes are common, so both halves of the claim were exercised.
+    assert!(ok > 2000 && failed > 2000, "{ok} steps succeeded, {failed} failed");
+    eprintln!("{ok} steps succeeded, {failed} failed");
+}
+
+#[test]
+fn plant_step_failing_leaves_the_state_as_before() {
+    let mut inst = instance::<Plant>();
+    init(&mut inst);
+    let (u1, z) = (vr::<Plant>("U1"), vr::<Plant>("z"));
+    for k in 0..500 {
+        assert_eq!(inst.set_real(&[u1], &[20.0]), Status::Ok);
+        assert_eq!(inst.do_step(k as f64 * 1e-3, 1e-3), Status::Ok, "k = {k}");
+    }
+    let before = state_bytes(&inst);
+    let mut z_before = [0.0];
+    assert_eq!(inst.get_real(&[z], &mut z_before), Status::Ok);
+    assert!(z_before[0] > 0.1, "0.5 s of climbing moved the plant");
+    // A thrust that overflows the acceleration: the step is refused.
+    assert_eq!(inst.set_real(&[u1], &[1e308]), Status::Ok);
+    let before_step = state_bytes(&inst);
+    assert_ne!(before_step, before);
+    assert_eq!(inst.do_step(0.5, 1e-3), Status::Error);
+    assert_eq!(state_bytes(&inst), before_step, "the failed step changed the state");
+    let mut z_after = [0.0];
+    assert_eq!(inst.get_real(&[z], &mut z_after), Status::Ok);
+    assert_eq!(z_after, z_before);
+    assert_eq!(inst.time(), 0.5);
 }
 
 /// fmi2SetReal remembers the references of its last call that needed only a finiteness

@@ -3,8 +3,34 @@
 #![forbid(unsafe_code)]
 
 use crate::dynamics::{self, PlantParams, State};
-use crate::model::generated::quadrotor_plant::Vars;
-use crate::model::{require_positive, Model, VarInfo};
+use crate::model::generated::quadrotor_plant::{vr, Vars, VARIABLES_TABLE};
+use crate::model::{require_positive, Model, VarInfo, VarStore};
+
+/// The state variables in the order of [`State`] ([`dynamics::idx`]).
+const STATE_VRS: [u32; 12] = [
+    vr::x,
+    vr::y,
+    vr::z,
+    vr::phi,
+    vr::theta,
+    vr::psi,
+    vr::x_dot,
+    vr::y_dot,
+    vr::z_dot,
+    vr::phi_dot,
+    vr::theta_dot,
+    vr::psi_dot,
+];
+
+// The state variables are the first 12 Real slots, in the order of `State`: a step integrates
+// them where they are stored (no copy in and out). The build fails if the layout changes.
+const _: () = {
+    let mut i = 0;
+    while i < 12 {
+        assert!(VARIABLES_TABLE[STATE_VRS[i] as usize].real_slot as usize == i);
+        i += 1;
+    }
+};
 
 /// The configured plant: its parameters, fixed after initialization.
 #[derive(Clone, Debug)]
@@ -20,20 +46,11 @@ impl Plant {
         state_of!(v)
     }
 
+    /// The state variables, in place, as a [`State`].
     #[inline]
-    fn store(v: &mut Vars, s: &State) {
-        v.x = s[0];
-        v.y = s[1];
-        v.z = s[2];
-        v.phi = s[3];
-        v.theta = s[4];
-        v.psi = s[5];
-        v.x_dot = s[6];
-        v.y_dot = s[7];
-        v.z_dot = s[8];
-        v.phi_dot = s[9];
-        v.theta_dot = s[10];
-        v.psi_dot = s[11];
+    fn state_mut(v: &mut Vars) -> &mut State {
+        let (state, _) = v.reals_mut().split_first_chunk_mut::<12>().expect("the plant has more than 12 Reals");
+        bytemuck::cast_mut::<[f64; 12], State>(state)
     }
 }
 
@@ -64,12 +81,15 @@ impl Model for Plant {
         })
     }
 
+    // `dynamics::advance` integrates a copy of the state, checks every sub-step's result for
+    // finiteness (and the runaway box), and writes the state back only on success; the step
+    // writes nothing else, and the configured plant is not changed by a step.
+    const STEP_IS_ATOMIC: bool = true;
+
+    #[inline]
     fn do_step(&mut self, v: &mut Vars, t_s: f64, h_s: f64) -> Result<(), String> {
-        let mut x = Self::state_of(v);
         let u = [v.U1, v.U2, v.U3, v.U4];
-        dynamics::advance(&self.params, &mut x, &u, t_s, h_s, self.max_step_s).map_err(|e| e.to_string())?;
-        Self::store(v, &x);
-        Ok(())
+        dynamics::advance(&self.params, Self::state_mut(v), &u, t_s, h_s, self.max_step_s).map_err(|e| e.to_string())
     }
 }
 
