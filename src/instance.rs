@@ -1306,12 +1306,14 @@ impl<M: Model> Component for Instance<M> {
             self.outputs_dirty = true;
             return Status::Ok;
         }
-        const { assert!(!M::STEP_IS_ATOMIC || M::N_INTERNAL == 0, "an atomic step is only declared by a model without internal values") };
         if M::STEP_IS_ATOMIC {
             let model = self.model.as_mut().expect("configured at initialization");
             return match model.do_step(&mut self.vars, now, h_s) {
                 Ok(()) => {
-                    debug_assert!(self.vars.computed_reals_finite(), "an atomic step left a computed value non-finite");
+                    debug_assert!(
+                        Self::first_non_finite(&self.vars, Some(model), &mut self.internal).is_none(),
+                        "an atomic step left a value non-finite"
+                    );
                     self.clock.advance(h_s);
                     self.outputs_dirty = true;
                     Status::Ok

@@ -293,10 +293,10 @@ pub trait Model: Clone + Send + std::fmt::Debug + 'static {
     const STATELESS: bool = false;
 
     /// True for a model whose [`Model::do_step`] is atomic by construction: on `Err` it has
-    /// changed nothing (neither the variables nor itself), and on `Ok` every computed Real it
-    /// wrote is finite. The layer then neither backs up nor re-checks the step (the same
-    /// guarantee, kept by the model). Only for a model without internal values
-    /// (`N_INTERNAL == 0`); tests/step_rollback.rs checks the claim of each model making it.
+    /// changed nothing (neither the variables nor its own state, so [`Model::save`] gives
+    /// the same values), and on `Ok` every computed Real and every internal value is finite.
+    /// The layer then neither backs up nor re-checks the step: the same guarantee, kept by the
+    /// model. tests/step_rollback.rs holds each model that makes the claim to it.
     const STEP_IS_ATOMIC: bool = false;
 
     /// Number of internal `f64` values in [`Model::save`].

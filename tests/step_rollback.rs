@@ -163,6 +163,59 @@ fn plant_step_is_atomic_as_declared() {
     eprintln!("{ok} steps succeeded, {failed} failed");
 }
 
+/// The controller declares its step atomic too. Over runs of up to 30 samples with inputs of
+/// every scale, each method, the output read before the step (the cached path) or not: a
+/// failed step changes no variable and not the tuner's state, and a successful one leaves
+/// every computed and internal value finite.
+#[test]
+fn controller_step_is_atomic_as_declared() {
+    type C = SmcBpControllerFmu;
+    assert!(<C as Model>::STEP_IS_ATOMIC);
+    type V = <C as Model>::Vars;
+    let mut rng = Rng(0x0c0f_fee0_1234_5678);
+    let inputs: Vec<u32> =
+        V::variables().iter().filter(|v| v.causality == quadrotor_fmu::model::Causality::Input).map(|v| v.vr).collect();
+    assert_eq!(inputs.len(), 30);
+    let saved = |m: &C| {
+        let mut out = Vec::new();
+        m.save(&mut out);
+        out.iter().map(|v| v.to_bits()).collect::<Vec<u64>>()
+    };
+    let (mut ok, mut failed, mut cached) = (0, 0, 0);
+    for run in 0..1500 {
+        let mut v = V::default();
+        assert!(v.set_integer(vr::<C>("method"), 1 + (run % 3) as i32));
+        let mut model = C::configure(&v).expect("the default parameters are valid");
+        // The largest scale of this run: from 1e-6 to 1e300.
+        let top = -6.0 + 306.0 * rng.unit().powi(3);
+        for k in 0..30 {
+            for &r in &inputs {
+                assert!(v.set_real(r, rng.up_to(top)));
+            }
+            if rng.next() % 2 == 0 && model.compute_outputs(&mut v, 0.0).is_ok() {
+                cached += 1;
+            }
+            let (vars_before, state_before) = (v.clone(), saved(&model));
+            match model.do_step(&mut v, k as f64 * 1e-3, 1e-3) {
+                Ok(()) => {
+                    ok += 1;
+                    assert!(v.computed_reals_finite(), "run {run}, sample {k}: a computed value is not finite: {v:?}");
+                    let mut internal = Vec::new();
+                    model.save(&mut internal);
+                    assert!(internal.iter().all(|x| x.is_finite()), "run {run}, sample {k}: internal values {internal:?}");
+                }
+                Err(_) => {
+                    failed += 1;
+                    assert_eq!(v, vars_before, "run {run}, sample {k}: a failed step changed the variables");
+                    assert_eq!(saved(&model), state_before, "run {run}, sample {k}: a failed step changed the tuner");
+                }
+            }
+        }
+    }
+    eprintln!("{ok} steps succeeded ({cached} after the output was read), {failed} failed");
+    assert!(ok > 4000 && failed > 4000 && cached > 4000, "{ok} succeeded, {failed} failed, {cached} cached");
+}
+
 #[test]
 fn plant_step_failing_leaves_the_state_as_before() {
     let mut inst = instance::<Plant>();

@@ -41,7 +41,8 @@ pub enum ControlError {
     DesiredAngleDenominator { z_ddot_d: f64, g: f64 },
     /// An output would be NaN or infinite.
     NonFiniteOutput { name: &'static str, value: f64 },
-    /// A tuned gain would become NaN or infinite.
+    /// A tuned gain (or the error energy the next step compares with) would become NaN or
+    /// infinite.
     NonFiniteTuning { channel: &'static str, gain: &'static str, value: f64 },
 }
 
@@ -74,7 +75,7 @@ impl std::fmt::Display for ControlError {
             }
             ControlError::NonFiniteTuning { channel, gain, value } => write!(
                 f,
-                "tuning of the {channel} channel: gain {gain} would become {value} (not finite)"
+                "tuning of the {channel} channel: {gain} would become {value} (not finite)"
             ),
         }
     }

@@ -206,6 +206,9 @@ impl TunerState {
     ) -> Result<ChannelState, ControlError> {
         let t = &cfg.tuning;
         let e_k = 0.5 * ch.e * ch.e;
+        // Kept for the next step's comparison (Eq 18): an error so large that E overflows is
+        // refused like a non-finite gain, so a successful step leaves every value finite.
+        check(name, "E", e_k)?;
         let (g_eps, g_c) = gradients(ch.e, ch.s, ch.b, st.eps, ch.beta);
         let mut out = st;
         out.e_prev = e_k;

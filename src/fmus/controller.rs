@@ -110,9 +110,21 @@ impl Model for SmcBpControllerFmu {
             Some((seen, t)) if seen.iter().zip(&now).fold(0, |d, (a, b)| d | (a ^ b)) == 0 => self.controller.tune_on(t),
             _ => self.controller.step(&inputs.0, &inputs.1),
         };
-        *self.last.get_mut() = None;
-        result.map_err(|e| e.to_string())
+        match result {
+            // The gains moved: the cached output is stale.
+            Ok(()) => {
+                *self.last.get_mut() = None;
+                Ok(())
+            }
+            // The gains did not move: the cache is still right.
+            Err(e) => Err(e.to_string()),
+        }
     }
+
+    // A step writes no variable (the outputs are computed when read), and
+    // `Controller::step`/`tune_on` change the tuner only on success, after checking every
+    // value they keep for finiteness (tests/step_rollback.rs).
+    const STEP_IS_ATOMIC: bool = true;
 
     const N_INTERNAL: usize = Controller::N_STATE_F64;
 
