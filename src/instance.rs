@@ -452,13 +452,24 @@ struct SeenList {
     len: usize,
     key: u16,
     flags: u16,
+    /// The slots are `first..first + len` in order (a host passing the references in
+    /// declaration order): the values move as one slice copy.
+    run: Option<u16>,
     vrs: [u32; SEEN_LEN],
     slots: [u16; SEEN_LEN],
 }
 
+impl SeenList {
+    /// The slot range, if the slots are consecutive.
+    #[inline]
+    fn run(&self) -> Option<std::ops::Range<usize>> {
+        self.run.map(|first| first as usize..first as usize + self.len)
+    }
+}
+
 impl SeenRefs {
     const EMPTY: SeenRefs = SeenRefs {
-        lists: [const { SeenList { len: 0, key: 0, flags: 0, vrs: [0; SEEN_LEN], slots: [0; SEEN_LEN] } }; SEEN_LISTS],
+        lists: [const { SeenList { len: 0, key: 0, flags: 0, run: None, vrs: [0; SEEN_LEN], slots: [0; SEEN_LEN] } }; SEEN_LISTS],
         next: 0,
     };
 
@@ -476,6 +487,9 @@ impl SeenRefs {
             list.vrs[i] = vr;
             list.slots[i] = slot(vr);
         }
+        let first = list.slots[0];
+        let consecutive = list.slots[..list.len].iter().enumerate().all(|(i, &s)| s as usize == first as usize + i);
+        list.run = consecutive.then_some(first);
     }
 
     /// Which remembered list `vrs` is for `key`, if any.
@@ -493,6 +507,34 @@ impl SeenRefs {
     fn slots(&self, i: usize) -> &[u16] {
         let l = &self.lists[i];
         &l.slots[..l.len]
+    }
+
+    /// Copy `from` into the slots of list `i` of `reals`.
+    #[inline]
+    fn scatter(&self, i: usize, from: &[f64], reals: &mut [f64]) {
+        match self.lists[i].run().and_then(|r| reals.get_mut(r)) {
+            Some(dst) if dst.len() == from.len() => dst.copy_from_slice(from),
+            _ => {
+                for (&slot, &v) in self.slots(i).iter().zip(from) {
+                    if let Some(r) = reals.get_mut(slot as usize) {
+                        *r = v;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Copy the slots of list `i` of `reals` into `to`.
+    #[inline]
+    fn gather(&self, i: usize, reals: &[f64], to: &mut [f64]) {
+        match self.lists[i].run().and_then(|r| reals.get(r)) {
+            Some(src) if src.len() == to.len() => to.copy_from_slice(src),
+            _ => {
+                for (o, &slot) in to.iter_mut().zip(self.slots(i)) {
+                    *o = reals.get(slot as usize).copied().unwrap_or(f64::NAN);
+                }
+            }
+        }
     }
 }
 
@@ -679,6 +721,18 @@ impl<M: Model> Instance<M> {
             return Ok(());
         }
         let t = self.clock.now();
+        if M::OUTPUTS_ARE_ATOMIC && !self.params_dirty {
+            if let Some(model) = self.model.as_ref() {
+                return match model.compute_outputs(&mut self.vars, t) {
+                    Ok(()) => {
+                        debug_assert!(self.vars.computed_reals_finite(), "atomic outputs left a value non-finite");
+                        self.outputs_dirty = false;
+                        Ok(())
+                    }
+                    Err(msg) => Err(self.err(format!("{}: {msg}", call.name()))),
+                };
+            }
+        }
         // Committed only if every value is finite: a host never reads a NaN or an infinity with
         // fmi2OK, and a saved FMU state never holds one. Computed in place with a backup (one
         // copy), restored on failure.
@@ -1112,10 +1166,7 @@ impl<M: Model> Component for Instance<M> {
                     return s;
                 }
             }
-            let reals = self.vars.reals();
-            for (o, &slot) in out.iter_mut().zip(self.get_real_seen.slots(i)) {
-                *o = reals.get(slot as usize).copied().unwrap_or(f64::NAN);
-            }
+            self.get_real_seen.gather(i, self.vars.reals(), out);
             return Status::Ok;
         }
         let flags = match self.check_gets(Call::GetReal, vrs, Access::REAL, VarType::Real) {
@@ -1164,13 +1215,7 @@ impl<M: Model> Component for Instance<M> {
         // The same references as last time, all of them needing only a finiteness check.
         if let Some(i) = self.set_real_seen.find(vrs, need) {
             if crate::model::all_finite(values) {
-                let slots = self.set_real_seen.slots(i);
-                let reals = self.vars.reals_mut();
-                for (&slot, &v) in slots.iter().zip(values) {
-                    if let Some(r) = reals.get_mut(slot as usize) {
-                        *r = v;
-                    }
-                }
+                self.set_real_seen.scatter(i, values, self.vars.reals_mut());
                 self.outputs_dirty = true;
                 return Status::Ok;
             }
@@ -1308,7 +1353,12 @@ impl<M: Model> Component for Instance<M> {
         }
         if M::STEP_IS_ATOMIC {
             let model = self.model.as_mut().expect("configured at initialization");
-            return match model.do_step(&mut self.vars, now, h_s) {
+            let stepped = if self.outputs_dirty {
+                model.do_step(&mut self.vars, now, h_s)
+            } else {
+                model.do_step_on_current_outputs(&mut self.vars, now, h_s)
+            };
+            return match stepped {
                 Ok(()) => {
                     debug_assert!(
                         Self::first_non_finite(&self.vars, Some(model), &mut self.internal).is_none(),
@@ -1335,9 +1385,12 @@ impl<M: Model> Component for Instance<M> {
             self.internal_before.clear();
             model.save(&mut self.internal_before);
         }
-        let result = model
-            .do_step(&mut self.vars, now, h_s)
-            .and_then(|()| Self::first_non_finite(&self.vars, Some(model), &mut self.internal).map_or(Ok(()), Err));
+        let stepped = if self.outputs_dirty {
+            model.do_step(&mut self.vars, now, h_s)
+        } else {
+            model.do_step_on_current_outputs(&mut self.vars, now, h_s)
+        };
+        let result = stepped.and_then(|()| Self::first_non_finite(&self.vars, Some(model), &mut self.internal).map_or(Ok(()), Err));
         match result {
             Ok(()) => {
                 self.clock.advance(h_s);

@@ -287,6 +287,14 @@ pub trait Model: Clone + Send + std::fmt::Debug + 'static {
     /// Advance from `t_s` to `t_s + h_s`. On `Err` the layer discards every change.
     fn do_step(&mut self, vars: &mut Self::Vars, t_s: f64, h_s: f64) -> Result<(), String>;
 
+    /// [`Model::do_step`] when the calculated outputs are current: the last
+    /// [`Model::compute_outputs`] of this model succeeded on exactly the present variables and
+    /// time, and nothing was set or stepped since (the layer knows this). A model that keeps
+    /// what that computation found may step on it; the result must be the same as `do_step`'s.
+    fn do_step_on_current_outputs(&mut self, vars: &mut Self::Vars, t_s: f64, h_s: f64) -> Result<(), String> {
+        self.do_step(vars, t_s, h_s)
+    }
+
     /// True for a model without state: its outputs are a function of time and parameters
     /// (computed by [`Model::compute_outputs`] when read), so a step only advances the clock.
     /// The layer then does not call [`Model::do_step`], nor back up or re-check anything.
@@ -298,6 +306,12 @@ pub trait Model: Clone + Send + std::fmt::Debug + 'static {
     /// The layer then neither backs up nor re-checks the step: the same guarantee, kept by the
     /// model. tests/step_rollback.rs holds each model that makes the claim to it.
     const STEP_IS_ATOMIC: bool = false;
+
+    /// True for a model whose [`Model::compute_outputs`] is atomic by construction: on `Err`
+    /// it has written nothing, and on `Ok` every computed Real is finite. The layer then
+    /// neither backs up nor re-checks the computation. tests/step_rollback.rs holds each model
+    /// that makes the claim to it.
+    const OUTPUTS_ARE_ATOMIC: bool = false;
 
     /// Number of internal `f64` values in [`Model::save`].
     const N_INTERNAL: usize = 0;

@@ -163,14 +163,14 @@ fn plant_step_is_atomic_as_declared() {
     eprintln!("{ok} steps succeeded, {failed} failed");
 }
 
-/// The controller declares its step atomic too. Over runs of up to 30 samples with inputs of
-/// every scale, each method, the output read before the step (the cached path) or not: a
-/// failed step changes no variable and not the tuner's state, and a successful one leaves
-/// every computed and internal value finite.
+/// The controller declares its step and its output computation atomic. Over runs of 30 samples with inputs of every
+/// scale, each method, the output read before the step (the cached path, which must agree
+/// with the uncached one bit for bit) or not: a failed step changes no variable and not the
+/// tuner's state, and a successful one leaves every computed and internal value finite.
 #[test]
 fn controller_step_is_atomic_as_declared() {
     type C = SmcBpControllerFmu;
-    assert!(<C as Model>::STEP_IS_ATOMIC);
+    assert!(<C as Model>::STEP_IS_ATOMIC && <C as Model>::OUTPUTS_ARE_ATOMIC);
     type V = <C as Model>::Vars;
     let mut rng = Rng(0x0c0f_fee0_1234_5678);
     let inputs: Vec<u32> =
@@ -181,7 +181,7 @@ fn controller_step_is_atomic_as_declared() {
         m.save(&mut out);
         out.iter().map(|v| v.to_bits()).collect::<Vec<u64>>()
     };
-    let (mut ok, mut failed, mut cached) = (0, 0, 0);
+    let (mut ok, mut failed, mut cached, mut refused) = (0, 0, 0, 0);
     for run in 0..1500 {
         let mut v = V::default();
         assert!(v.set_integer(vr::<C>("method"), 1 + (run % 3) as i32));
@@ -192,11 +192,37 @@ fn controller_step_is_atomic_as_declared() {
             for &r in &inputs {
                 assert!(v.set_real(r, rng.up_to(top)));
             }
-            if rng.next() % 2 == 0 && model.compute_outputs(&mut v, 0.0).is_ok() {
-                cached += 1;
-            }
+            // The output read before the step (as a host does): the step may tune on it. The
+            // computation is atomic too (OUTPUTS_ARE_ATOMIC).
+            let current = rng.next() % 2 == 0 && {
+                let before = v.clone();
+                match model.compute_outputs(&mut v, 0.0) {
+                    Ok(()) => {
+                        assert!(v.computed_reals_finite(), "run {run}, sample {k}: an output is not finite: {v:?}");
+                        true
+                    }
+                    Err(_) => {
+                        refused += 1;
+                        assert_eq!(v, before, "run {run}, sample {k}: a refused output computation wrote");
+                        false
+                    }
+                }
+            };
             let (vars_before, state_before) = (v.clone(), saved(&model));
-            match model.do_step(&mut v, k as f64 * 1e-3, 1e-3) {
+            let t = k as f64 * 1e-3;
+            let stepped = if current {
+                cached += 1;
+                // The same step without the cached output: the same outcome, bit for bit.
+                let (mut m2, mut v2) = (model.clone(), v.clone());
+                let plain = m2.do_step(&mut v2, t, 1e-3);
+                let on_cached = model.do_step_on_current_outputs(&mut v, t, 1e-3);
+                assert_eq!(on_cached.is_ok(), plain.is_ok(), "run {run}, sample {k}");
+                assert_eq!(saved(&model), saved(&m2), "run {run}, sample {k}: the cached step differs");
+                on_cached
+            } else {
+                model.do_step(&mut v, t, 1e-3)
+            };
+            match stepped {
                 Ok(()) => {
                     ok += 1;
                     assert!(v.computed_reals_finite(), "run {run}, sample {k}: a computed value is not finite: {v:?}");
@@ -212,8 +238,8 @@ fn controller_step_is_atomic_as_declared() {
             }
         }
     }
-    eprintln!("{ok} steps succeeded ({cached} after the output was read), {failed} failed");
-    assert!(ok > 4000 && failed > 4000 && cached > 4000, "{ok} succeeded, {failed} failed, {cached} cached");
+    eprintln!("{ok} steps succeeded ({cached} after the output was read), {failed} failed; {refused} output computations refused");
+    assert!(ok > 4000 && failed > 4000 && cached > 4000 && refused > 4000, "{ok} succeeded, {failed} failed, {cached} cached, {refused} refused");
 }
 
 #[test]
@@ -318,4 +344,75 @@ fn repeated_get_real_still_recomputes_calculated_outputs_and_refuses_bad_referen
     let method = vr::<C>("method"); // an Enumeration, not a Real
     assert_eq!(inst.get_real(&[u1, method], &mut u), Status::Error);
     assert_eq!(inst.get_real(&[u1, u4], &mut u), Status::Ok);
+}
+
+/// The controller FMU tunes on the output it computed when a host read U, as long as that
+/// output is current. Whatever invalidates it (an input set after the read, an FMU state
+/// restored after it) must make the step tune on the present inputs: a controller that
+/// reads U at random moments ends every step with the same gains as one that never does.
+#[test]
+fn controller_tunes_on_the_present_inputs_whatever_was_read_before() {
+    type C = SmcBpControllerFmu;
+    let inputs: Vec<u32> =
+        <C as Model>::Vars::variables().iter().filter(|v| v.causality == quadrotor_fmu::model::Causality::Input).map(|v| v.vr).collect();
+    let outs: Vec<u32> = ["U1", "U2", "U3", "U4", "c_z", "eps_z", "c_psi", "eps_psi"].iter().map(|n| vr::<C>(n)).collect();
+    let (mut reader, mut plain) = (instance::<C>(), instance::<C>());
+    init(&mut reader);
+    init(&mut plain);
+    let mut rng = Rng(0xfeed_beef_0000_0042);
+    // Moderate inputs (a climb and turn demand around hover): every step succeeds.
+    let mut sample = |rng: &mut Rng| -> Vec<f64> { (0..30).map(|_| 0.2 * (rng.unit() - 0.5)).collect() };
+    let mut snapshot: Option<Vec<u8>> = None;
+    let (mut u_r, mut u_p) = (vec![0.0; outs.len()], vec![0.0; outs.len()]);
+    for k in 0..600 {
+        let x = sample(&mut rng);
+        let restored = match rng.next() % 4 {
+            // Read U, then set other inputs: the output read is stale.
+            0 => {
+                assert_eq!(reader.set_real(&inputs, &sample(&mut rng)), Status::Ok);
+                assert_eq!(reader.get_real(&outs, &mut u_r), Status::Ok);
+                assert_eq!(reader.set_real(&inputs, &x), Status::Ok);
+                false
+            }
+            // Read U on the inputs stepped on: the output read is current.
+            1 => {
+                assert_eq!(reader.set_real(&inputs, &x), Status::Ok);
+                assert_eq!(reader.get_real(&outs, &mut u_r), Status::Ok);
+                false
+            }
+            // Read U, then restore on both an earlier FMU state, taken right after a read (so
+            // restored with its outputs current, but not the output read here); both step on
+            // the restored inputs.
+            2 if snapshot.is_some() => {
+                assert_eq!(reader.set_real(&inputs, &x), Status::Ok);
+                assert_eq!(reader.get_real(&outs, &mut u_r), Status::Ok);
+                let s = snapshot.as_ref().unwrap();
+                assert_eq!(reader.deserialize(s), Status::Ok);
+                assert_eq!(plain.deserialize(s), Status::Ok);
+                true
+            }
+            _ => {
+                assert_eq!(reader.set_real(&inputs, &x), Status::Ok);
+                false
+            }
+        };
+        if !restored {
+            assert_eq!(plain.set_real(&inputs, &x), Status::Ok);
+        }
+        if rng.next() % 50 == 0 {
+            assert_eq!(reader.get_real(&outs, &mut u_r), Status::Ok);
+            snapshot = Some(reader.serialize());
+        }
+        let now = reader.time();
+        assert_eq!(plain.time(), now, "k = {k}");
+        assert_eq!(reader.do_step(now, 1e-3), Status::Ok, "k = {k}");
+        assert_eq!(plain.do_step(now, 1e-3), Status::Ok, "k = {k}");
+        // The same gains now: the same outputs on the same inputs, bit for bit.
+        let probe = sample(&mut rng);
+        assert_eq!(reader.set_real(&inputs, &probe), Status::Ok);
+        assert_eq!(plain.set_real(&inputs, &probe), Status::Ok);
+        assert_eq!(reader.get_real(&outs, &mut u_r), Status::Ok);
+        assert_eq!(plain.get_real(&outs, &mut u_p), Status::Ok);
+        assert_eq!(u_r.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), u_p.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), "k = {k}");
+    }
 }

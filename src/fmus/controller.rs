@@ -16,28 +16,26 @@ use crate::trajectory::Reference;
 #[derive(Clone, Debug)]
 pub struct SmcBpControllerFmu {
     pub controller: Controller,
-    /// What the tuning needs of the output last computed by `compute_outputs`, with the exact
-    /// bits of the inputs it was computed from: a `fmi2DoStep` on the same inputs tunes on it
-    /// instead of evaluating the control law again (the host reads U before stepping, so this
-    /// is the common case). A pure cache: the result is the same with or without it. Cleared
-    /// by every tuning step.
-    last: Cell<Option<(InputBits, TuningInput)>>,
+    /// What the tuning needs of the output last computed by `compute_outputs`: a
+    /// `fmi2DoStep` while that output is current (the layer knows: nothing was set or
+    /// stepped since) tunes on it instead of evaluating the control law again (a host reads U
+    /// before stepping, so this is the common case). A pure cache: the result is the same with
+    /// or without it. Cleared by every tuning step.
+    last: Cell<Option<TuningInput>>,
 }
 
-/// The 30 inputs as bits (reference x, y, z, psi derivatives, then the state), compared exactly.
-type InputBits = [u64; 30];
-
-fn input_bits((r, x): &(Reference, State)) -> InputBits {
-    let mut b = [0u64; 30];
-    let parts: [&[f64]; 5] = [&r.x, &r.y, &r.z, &r.psi, x.as_slice()];
-    let mut i = 0;
-    for p in parts {
-        for v in p {
-            b[i] = v.to_bits();
-            i += 1;
+impl SmcBpControllerFmu {
+    /// The end of a tuning step: on success the gains moved, so the cached output is stale;
+    /// on failure they did not, and it is still right.
+    fn tuned(&mut self, result: Result<(), crate::control::ControlError>) -> Result<(), String> {
+        match result {
+            Ok(()) => {
+                *self.last.get_mut() = None;
+                Ok(())
+            }
+            Err(e) => Err(e.to_string()),
         }
     }
-    b
 }
 
 /// The controller configuration described by the parameter values.
@@ -98,28 +96,30 @@ impl Model for SmcBpControllerFmu {
         let inputs = inputs_of(v);
         let o = self.controller.output(&inputs.0, &inputs.1).map_err(|e| e.to_string())?;
         store_controller_outputs!(&mut *v, o);
-        self.last.set(Some((input_bits(&inputs), o.tuning_input())));
+        self.last.set(Some(o.tuning_input()));
         Ok(())
     }
 
     fn do_step(&mut self, v: &mut Vars, _t_s: f64, _h_s: f64) -> Result<(), String> {
         let inputs = inputs_of(v);
-        // Compared in place (no copy of the cache), all 30 words at once (no early exit).
-        let now = input_bits(&inputs);
-        let result = match self.last.get_mut() {
-            Some((seen, t)) if seen.iter().zip(&now).fold(0, |d, (a, b)| d | (a ^ b)) == 0 => self.controller.tune_on(t),
-            _ => self.controller.step(&inputs.0, &inputs.1),
-        };
-        match result {
-            // The gains moved: the cached output is stale.
-            Ok(()) => {
-                *self.last.get_mut() = None;
-                Ok(())
+        let result = self.controller.step(&inputs.0, &inputs.1);
+        self.tuned(result)
+    }
+
+    fn do_step_on_current_outputs(&mut self, v: &mut Vars, t_s: f64, h_s: f64) -> Result<(), String> {
+        match self.last.get_mut() {
+            Some(t) => {
+                let result = self.controller.tune_on(t);
+                self.tuned(result)
             }
-            // The gains did not move: the cache is still right.
-            Err(e) => Err(e.to_string()),
+            None => self.do_step(v, t_s, h_s),
         }
     }
+
+    // `Controller::output` checks U, the s values and b_z for finiteness, the desired angles
+    // are checked where they are computed, and the gains are the tuner's (finite); the
+    // outputs are stored only after all of that succeeded (tests/step_rollback.rs).
+    const OUTPUTS_ARE_ATOMIC: bool = true;
 
     // A step writes no variable (the outputs are computed when read), and
     // `Controller::step`/`tune_on` change the tuner only on success, after checking every
