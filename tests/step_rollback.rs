@@ -8,6 +8,7 @@
 use quadrotor_fmu::fmus::closed_loop::ClosedLoop;
 use quadrotor_fmu::fmus::controller::SmcBpControllerFmu;
 use quadrotor_fmu::fmus::plant::Plant;
+use quadrotor_fmu::fmus::trajectory::ReferenceTrajectoryFmu;
 use quadrotor_fmu::instance::{Component, Instance, Status};
 use quadrotor_fmu::model::{Model, VarStore};
 
@@ -240,6 +241,59 @@ fn controller_step_is_atomic_as_declared() {
     }
     eprintln!("{ok} steps succeeded ({cached} after the output was read), {failed} failed; {refused} output computations refused");
     assert!(ok > 4000 && failed > 4000 && cached > 4000 && refused > 4000, "{ok} succeeded, {failed} failed, {cached} cached, {refused} refused");
+}
+
+/// The trajectory declares its output computation atomic (`Model::OUTPUTS_ARE_ATOMIC`).
+/// Over waypoints of every scale up to 1e300 and times in and around them (many references
+/// overflow): a refused computation writes nothing, an accepted one only finite values.
+#[test]
+fn trajectory_outputs_are_atomic_as_declared() {
+    type T = ReferenceTrajectoryFmu;
+    assert!(<T as Model>::OUTPUTS_ARE_ATOMIC);
+    type V = <T as Model>::Vars;
+    let mut rng = Rng(0x7a3c_0000_1111_2222);
+    let (mut ok, mut refused) = (0, 0);
+    for case in 0..60_000 {
+        let mut v = V::default();
+        let n = 2 + (rng.next() % 9) as i32;
+        assert!(v.set_integer(vr::<T>("n_waypoints"), n));
+        // Half the cases near the top of the range, where a derivative overflows.
+        let top = if rng.next() % 2 == 0 { 290.0 + 10.0 * rng.unit() } else { -6.0 + 306.0 * rng.unit() };
+        // Increasing times, some segments very short (large derivatives).
+        let mut times = vec![0.0];
+        for _ in 1..n {
+            let exp = if rng.next() % 2 == 0 { -6.0 + 2.0 * rng.unit() } else { -6.0 + 8.0 * rng.unit() };
+            times.push(times.last().unwrap() + 10f64.powf(exp));
+        }
+        for (i, &t) in times.iter().enumerate() {
+            for (f, x) in [("x", rng.up_to(top)), ("y", rng.up_to(top)), ("z", rng.up_to(top)), ("psi", rng.up_to(top))] {
+                assert!(v.set_real(vr::<T>(&format!("wp{i}_{f}")), x));
+            }
+            assert!(v.set_real(vr::<T>(&format!("wp{i}_t")), t));
+        }
+        let model = T::configure(&v).expect("finite waypoints at increasing times");
+        // Mostly inside a segment, sometimes before the first or after the last waypoint.
+        let seg = (rng.next() % (n as u64 + 1)) as usize;
+        let at = match seg {
+            0 => -rng.unit(),
+            s if s == n as usize => times[n as usize - 1] + rng.unit(),
+            s => times[s - 1] + (times[s] - times[s - 1]) * rng.unit(),
+        };
+        let before = v.clone();
+        match model.compute_outputs(&mut v, at) {
+            Ok(()) => {
+                ok += 1;
+                assert!(v.computed_reals_finite(), "case {case}: a reference value is not finite: {v:?}");
+            }
+            Err(_) => {
+                refused += 1;
+                assert_eq!(v, before, "case {case}: a refused computation wrote");
+            }
+        }
+    }
+    eprintln!("{ok} references computed, {refused} refused");
+    // Both outcomes are common, so both halves of the claim were exercised.
+    assert!(ok > 1000 && refused > 1000, "{ok} computed, {refused} refused");
 }
 
 #[test]

@@ -58,6 +58,10 @@ impl Model for ReferenceTrajectoryFmu {
 
     // No state: a step only moves the clock (the layer skips the backup and the checks).
     const STATELESS: bool = true;
+
+    // `compute_outputs` checks the whole reference for finiteness before it writes any of it,
+    // and writes only outputs (tests/step_rollback.rs).
+    const OUTPUTS_ARE_ATOMIC: bool = true;
 }
 
 /// Equations for the FMU's documentation page.
