@@ -415,7 +415,7 @@ fn controller_tunes_on_the_present_inputs_whatever_was_read_before() {
     init(&mut plain);
     let mut rng = Rng(0xfeed_beef_0000_0042);
     // Moderate inputs (a climb and turn demand around hover): every step succeeds.
-    let mut sample = |rng: &mut Rng| -> Vec<f64> { (0..30).map(|_| 0.2 * (rng.unit() - 0.5)).collect() };
+    let sample = |rng: &mut Rng| -> Vec<f64> { (0..30).map(|_| 0.2 * (rng.unit() - 0.5)).collect() };
     let mut snapshot: Option<Vec<u8>> = None;
     let (mut u_r, mut u_p) = (vec![0.0; outs.len()], vec![0.0; outs.len()]);
     for k in 0..600 {

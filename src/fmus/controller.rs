@@ -9,8 +9,8 @@ use std::cell::Cell;
 
 use crate::control::{Controller, ControllerConfig, NominalParams, TuningInput};
 use crate::dynamics::State;
-use crate::model::generated::smc_bp_controller::Vars;
-use crate::model::{require_positive, Model, VarInfo};
+use crate::model::generated::smc_bp_controller::{vr, Vars, VARIABLES_TABLE};
+use crate::model::{require_positive, Model, VarInfo, VarStore};
 use crate::trajectory::Reference;
 
 #[derive(Clone, Debug)]
@@ -43,17 +43,63 @@ pub fn config_of(v: &Vars) -> Result<ControllerConfig, String> {
     controller_config_of!(v, NominalParams { m_kg: v.m, l_m: v.l, ix: v.Ix, iy: v.Iy, iz: v.Iz, g: v.g, d: v.d })
 }
 
-/// The controller's inputs: (reference, measured state).
+/// The inputs in the order of their Real slots: the measured state in [`State`] order, then
+/// the reference in [`Reference`] order.
+const INPUT_VRS: [u32; 30] = [
+    vr::x,
+    vr::y,
+    vr::z,
+    vr::phi,
+    vr::theta,
+    vr::psi,
+    vr::x_dot,
+    vr::y_dot,
+    vr::z_dot,
+    vr::phi_dot,
+    vr::theta_dot,
+    vr::psi_dot,
+    vr::x_d,
+    vr::x_d_dot,
+    vr::x_d_ddot,
+    vr::x_d_dddot,
+    vr::x_d_ddddot,
+    vr::y_d,
+    vr::y_d_dot,
+    vr::y_d_ddot,
+    vr::y_d_dddot,
+    vr::y_d_ddddot,
+    vr::z_d,
+    vr::z_d_dot,
+    vr::z_d_ddot,
+    vr::z_d_dddot,
+    vr::z_d_ddddot,
+    vr::psi_d,
+    vr::psi_d_dot,
+    vr::psi_d_ddot,
+];
+
+/// The Real slot of the first input.
+const FIRST_INPUT_SLOT: usize = VARIABLES_TABLE[INPUT_VRS[0] as usize].real_slot as usize;
+
+// The 30 inputs are consecutive Real slots in that order: the control law reads them in place
+// as a `State` and a `Reference` (no copy). The build fails if the layout changes.
+const _: () = {
+    let mut i = 0;
+    while i < 30 {
+        assert!(VARIABLES_TABLE[INPUT_VRS[i] as usize].real_slot as usize == FIRST_INPUT_SLOT + i);
+        i += 1;
+    }
+};
+
+/// The controller's inputs, in place: (reference, measured state).
 #[inline]
-pub fn inputs_of(v: &Vars) -> (Reference, State) {
-    let r = Reference {
-        x: [v.x_d, v.x_d_dot, v.x_d_ddot, v.x_d_dddot, v.x_d_ddddot],
-        y: [v.y_d, v.y_d_dot, v.y_d_ddot, v.y_d_dddot, v.y_d_ddddot],
-        z: [v.z_d, v.z_d_dot, v.z_d_ddot, v.z_d_dddot, v.z_d_ddddot],
-        psi: [v.psi_d, v.psi_d_dot, v.psi_d_ddot],
-    };
-    let x = state_of!(v);
-    (r, x)
+pub fn inputs_of(v: &Vars) -> (&Reference, &State) {
+    let inputs = v.reals().get(FIRST_INPUT_SLOT..).and_then(|r| r.first_chunk::<30>()).expect("the 30 inputs are Real slots");
+    let (state, reference) = inputs.split_at(12);
+    (
+        bytemuck::cast_ref::<[f64; 18], Reference>(reference.try_into().expect("18 reference inputs")),
+        bytemuck::cast_ref::<[f64; 12], State>(state.try_into().expect("12 state inputs")),
+    )
 }
 
 fn in_range(info: &VarInfo, value: f64, ok: bool, what: &str) -> Result<(), String> {
@@ -94,7 +140,7 @@ impl Model for SmcBpControllerFmu {
 
     fn compute_outputs(&self, v: &mut Vars, _time_s: f64) -> Result<(), String> {
         let inputs = inputs_of(v);
-        let o = self.controller.output(&inputs.0, &inputs.1).map_err(|e| e.to_string())?;
+        let o = self.controller.output(inputs.0, inputs.1).map_err(|e| e.to_string())?;
         store_controller_outputs!(&mut *v, o);
         self.last.set(Some(o.tuning_input()));
         Ok(())
@@ -102,7 +148,7 @@ impl Model for SmcBpControllerFmu {
 
     fn do_step(&mut self, v: &mut Vars, _t_s: f64, _h_s: f64) -> Result<(), String> {
         let inputs = inputs_of(v);
-        let result = self.controller.step(&inputs.0, &inputs.1);
+        let result = self.controller.step(inputs.0, inputs.1);
         self.tuned(result)
     }
 
