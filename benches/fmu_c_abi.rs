@@ -9,7 +9,8 @@
 //!   + get the 12 states;
 //! - controller: set its 30 inputs + get U1..U4 + doStep vs `Controller::output` + `tune`
 //!   (the plain loop's sample: the output, then the tuning on it);
-//! - trajectory: doStep + get its 18 outputs vs `Trajectory::update`.
+//! - trajectory: doStep + get its 18 outputs vs `Trajectory::update`; also doStep + a get of no
+//!   variables, the floor of the two calls a host makes per point without the model's work.
 //!
 //! Each timed batch restarts at t = 0 every 60 000 steps (the paper scenario's length), outside
 //! the timed region, on both sides. At the end two tables are printed: criterion's medians and
@@ -184,6 +185,17 @@ fn trajectory_fmu() -> Routine<'static> {
     })
 }
 
+/// The floor of the two calls a host makes per point, without the model's work: the
+/// trajectory's doStep (its clock) and an fmi2GetReal of no variables.
+fn trajectory_fmu_calls_only() -> Routine<'static> {
+    let mut none = [0.0; 0];
+    routine(capi::Instance::new(rt::GUID, "trajectory_floor"), |fmu| fmu.reset(), move |fmu, k| {
+        fmu.do_step_at(k as f64 * H, H);
+        fmu.get_real(&[], &mut none);
+        black_box(&none);
+    })
+}
+
 struct Pair {
     label: &'static str,
     group: &'static str,
@@ -220,6 +232,13 @@ fn pairs() -> Vec<Pair> {
             group: "trajectory",
             baseline: ("direct_update", trajectory_direct),
             measured: ("c_abi_step_get", trajectory_fmu),
+            target: "",
+        },
+        Pair {
+            label: "trajectory doStep + get none (the calls alone)",
+            group: "trajectory",
+            baseline: ("direct_update", trajectory_direct),
+            measured: ("c_abi_calls_only", trajectory_fmu_calls_only),
             target: "",
         },
     ]

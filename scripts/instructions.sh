@@ -48,7 +48,9 @@ plant=$(per_iter "$abi" direct_advance 2000 12000)
 row "plant doStep, h = 1 ms (per step)" "$plant" "$(per_iter "$abi" c_abi_do_step 2000 12000)"
 row "plant set U + doStep + get X (per step)" "$plant" "$(per_iter "$abi" c_abi_set_step_get 2000 12000)"
 row "controller set 30 + get U + doStep (per step)" "$(per_iter "$abi" direct_output_step 2000 12000)" "$(per_iter "$abi" c_abi_set_get_step 2000 12000)"
-row "trajectory doStep + get 18 (per step)" "$(per_iter "$abi" direct_update 2000 12000)" "$(per_iter "$abi" c_abi_step_get 2000 12000)"
+traj=$(per_iter "$abi" direct_update 2000 12000)
+row "trajectory doStep + get 18 (per step)" "$traj" "$(per_iter "$abi" c_abi_step_get 2000 12000)"
+row "trajectory doStep + get none, the calls alone (per step)" "$traj" "$(per_iter "$abi" c_abi_calls_only 2000 12000)"
 sim=$(per_iter "$cosim" sim_run 1 2)
 row "60 s scenario, 3 FMUs through the master (per scenario)" "$sim" "$(per_iter "$cosim" master_three_fmus 1 2)"
 row "60 s scenario, QuadrotorClosedLoop (per scenario)" "$sim" "$(per_iter "$cosim" closed_loop_fmu_one_step 1 2)"
