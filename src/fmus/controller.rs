@@ -43,21 +43,11 @@ pub fn config_of(v: &Vars) -> Result<ControllerConfig, String> {
     controller_config_of!(v, NominalParams { m_kg: v.m, l_m: v.l, ix: v.Ix, iy: v.Iy, iz: v.Iz, g: v.g, d: v.d })
 }
 
-/// The inputs in the order of their Real slots: the measured state in [`State`] order, then
-/// the reference in [`Reference`] order.
-const INPUT_VRS: [u32; 30] = [
-    vr::x,
-    vr::y,
-    vr::z,
-    vr::phi,
-    vr::theta,
-    vr::psi,
-    vr::x_dot,
-    vr::y_dot,
-    vr::z_dot,
-    vr::phi_dot,
-    vr::theta_dot,
-    vr::psi_dot,
+/// The measured-state inputs, in [`State`] order.
+const STATE_VRS: [u32; 12] = state_vrs!(vr);
+
+/// The reference inputs, in [`Reference`] order.
+const REFERENCE_VRS: [u32; 18] = [
     vr::x_d,
     vr::x_d_dot,
     vr::x_d_ddot,
@@ -79,17 +69,15 @@ const INPUT_VRS: [u32; 30] = [
 ];
 
 /// The Real slot of the first input.
-const FIRST_INPUT_SLOT: usize = VARIABLES_TABLE[INPUT_VRS[0] as usize].real_slot as usize;
+const FIRST_INPUT_SLOT: usize = VARIABLES_TABLE[STATE_VRS[0] as usize].real_slot as usize;
 
-// The 30 inputs are consecutive Real slots in that order: the control law reads them in place
-// as a `State` and a `Reference` (no copy). The build fails if the layout changes.
-const _: () = {
-    let mut i = 0;
-    while i < 30 {
-        assert!(VARIABLES_TABLE[INPUT_VRS[i] as usize].real_slot as usize == FIRST_INPUT_SLOT + i);
-        i += 1;
-    }
-};
+// The 30 inputs are consecutive Real slots, the state then the reference: the control law
+// reads them in place as a `State` and a `Reference` (no copy). The build fails if the layout
+// changes.
+const _: () = assert!(
+    super::consecutive_slots(&VARIABLES_TABLE, &STATE_VRS, FIRST_INPUT_SLOT)
+        && super::consecutive_slots(&VARIABLES_TABLE, &REFERENCE_VRS, FIRST_INPUT_SLOT + 12)
+);
 
 /// The controller's inputs, in place: (reference, measured state).
 #[inline]

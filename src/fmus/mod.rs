@@ -4,6 +4,40 @@
 // Shared by the adapters whose generated `Vars` declare the same variable names (the macros
 // work on any struct with those fields, so the tables stay the single declaration).
 
+/// The value references of the measured state X in module `$vr`, in
+/// [`crate::dynamics::State`] order.
+macro_rules! state_vrs {
+    ($vr:ident) => {
+        [
+            $vr::x,
+            $vr::y,
+            $vr::z,
+            $vr::phi,
+            $vr::theta,
+            $vr::psi,
+            $vr::x_dot,
+            $vr::y_dot,
+            $vr::z_dot,
+            $vr::phi_dot,
+            $vr::theta_dot,
+            $vr::psi_dot,
+        ]
+    };
+}
+
+/// True when the Real slots of `vrs` in `table` are `first, first + 1, ...` in order (for
+/// the compile-time checks of the layouts an adapter reads in place).
+pub(crate) const fn consecutive_slots(table: &[crate::model::VarInfo], vrs: &[u32], first: usize) -> bool {
+    let mut i = 0;
+    while i < vrs.len() {
+        if table[vrs[i] as usize].real_slot as usize != first + i {
+            return false;
+        }
+        i += 1;
+    }
+    true
+}
+
 /// The measured state X = [x, y, z, φ, θ, ψ, ẋ, ẏ, ż, φ̇, θ̇, ψ̇] held in `$v`'s fields.
 macro_rules! state_of {
     ($v:expr) => {{

@@ -7,30 +7,11 @@ use crate::model::generated::quadrotor_plant::{vr, Vars, VARIABLES_TABLE};
 use crate::model::{require_positive, Model, VarInfo, VarStore};
 
 /// The state variables in the order of [`State`] ([`dynamics::idx`]).
-const STATE_VRS: [u32; 12] = [
-    vr::x,
-    vr::y,
-    vr::z,
-    vr::phi,
-    vr::theta,
-    vr::psi,
-    vr::x_dot,
-    vr::y_dot,
-    vr::z_dot,
-    vr::phi_dot,
-    vr::theta_dot,
-    vr::psi_dot,
-];
+const STATE_VRS: [u32; 12] = state_vrs!(vr);
 
 // The state variables are the first 12 Real slots, in the order of `State`: a step integrates
 // them where they are stored (no copy in and out). The build fails if the layout changes.
-const _: () = {
-    let mut i = 0;
-    while i < 12 {
-        assert!(VARIABLES_TABLE[STATE_VRS[i] as usize].real_slot as usize == i);
-        i += 1;
-    }
-};
+const _: () = assert!(super::consecutive_slots(&VARIABLES_TABLE, &STATE_VRS, 0));
 
 /// The configured plant: its parameters, fixed after initialization.
 #[derive(Clone, Debug)]
