@@ -336,6 +336,9 @@ pub struct Clock {
     /// `anchor_s + (n + 1)·h_s`: the time after a step of `h_s` (unused, and `now_s`, from
     /// MAX_STEPS - 1 on, where the next step re-anchors).
     next_s: f64,
+    /// The bits of the step size whose next step goes to `next_s` without re-anchoring:
+    /// `h_s`'s, or 0 (+0.0, never a valid step) from MAX_STEPS - 1 on. One comparison decides.
+    same_step_bits: u64,
 }
 
 impl Clock {
@@ -353,7 +356,8 @@ impl Clock {
     fn with(start_s: f64, anchor_s: f64, n: u64, h_s: f64) -> Clock {
         let now_s = Clock::at(anchor_s, n, h_s);
         let next_s = if n < Clock::MAX_STEPS { Clock::at(anchor_s, n + 1, h_s) } else { now_s };
-        Clock { start_s, anchor_s, n, h_s, now_s, next_s }
+        let same_step_bits = if n < Clock::MAX_STEPS - 1 { h_s.to_bits() } else { 0 };
+        Clock { start_s, anchor_s, n, h_s, now_s, next_s, same_step_bits }
     }
     #[inline(always)]
     fn at(anchor_s: f64, n: u64, h_s: f64) -> f64 {
@@ -368,7 +372,7 @@ impl Clock {
     /// restored FMU state may carry any count up to it): time must never jump back.
     #[inline(always)]
     fn reanchors(&self, h_s: f64) -> bool {
-        h_s.to_bits() != self.h_s.to_bits() || self.n >= Clock::MAX_STEPS - 1
+        h_s.to_bits() != self.same_step_bits
     }
     /// The time [`Clock::advance`] by `h_s` would give (`self` is unchanged).
     #[inline]
@@ -384,7 +388,9 @@ impl Clock {
         *self = if self.reanchors(h_s) {
             Clock::with(self.start_s, self.now_s, 1, h_s)
         } else {
-            Clock { n: self.n + 1, now_s: self.next_s, next_s: Clock::at(self.anchor_s, self.n + 2, h_s), ..*self }
+            let n = self.n + 1;
+            let same_step_bits = if n < Clock::MAX_STEPS - 1 { self.same_step_bits } else { 0 };
+            Clock { n, now_s: self.next_s, next_s: Clock::at(self.anchor_s, n + 1, h_s), same_step_bits, ..*self }
         };
     }
     /// Tolerance on a host's communication point: hosts accumulate `t += h`.
@@ -1528,6 +1534,13 @@ mod tests {
         assert_eq!(c.now(), before + h);
         c.advance(h);
         assert_eq!(c.now(), before + 2.0 * h);
+        // Two steps before the end: one more step counts on, the next one re-anchors.
+        let mut c = Clock::from_parts(0.0, 0.0, Clock::MAX_STEPS - 2, 1.0).unwrap();
+        c.advance(1.0);
+        assert_eq!((c.n, c.anchor_s), (Clock::MAX_STEPS - 1, 0.0));
+        let t = c.now();
+        c.advance(1.0);
+        assert_eq!((c.n, c.anchor_s), (1, t));
     }
 
     #[test]
