@@ -233,8 +233,10 @@ impl StatusKind {
 /// Receives log messages: (status, category, message).
 pub type Logger = Box<dyn Fn(Status, &str, &str) + Send>;
 
-/// The object-safe face of an instance, used by the C shim. Every method assumes the call was
-/// already checked against [`allowed`] by [`Component::check_call`].
+/// The face of an instance that the C shim calls: as `dyn Component` for most calls, on the
+/// concrete instance ([`crate::fmus::AnyInstance`]) for the `checked_*` calls of every
+/// communication point. Every other method assumes the call was already checked against
+/// [`allowed`] by [`Component::check_call`].
 pub trait Component: Send {
     fn state(&self) -> FmiState;
     fn guid(&self) -> &'static str;
@@ -259,6 +261,7 @@ pub trait Component: Send {
     // The calls of every communication point, with their state-machine check first and then
     // the NULL check (`None`), as every other call has them. Default methods: each instance's
     // vtable entry runs the check and the call with static dispatch (one indirect call).
+    #[inline(always)]
     fn checked_get_real(&mut self, vrs: Option<&[u32]>, out: Option<&mut [f64]>) -> Status {
         if let Err(s) = self.check_call(Call::GetReal) {
             return s;
@@ -268,6 +271,7 @@ pub trait Component: Send {
             _ => self.null_argument(Call::GetReal, "vr or value"),
         }
     }
+    #[inline(always)]
     fn checked_set_real(&mut self, vrs: Option<&[u32]>, values: Option<&[f64]>) -> Status {
         if let Err(s) = self.check_call(Call::SetReal) {
             return s;
@@ -277,6 +281,7 @@ pub trait Component: Send {
             _ => self.null_argument(Call::SetReal, "vr or value"),
         }
     }
+    #[inline(always)]
     fn checked_do_step(&mut self, t_s: f64, h_s: f64) -> Status {
         if let Err(s) = self.check_call(Call::DoStep) {
             return s;

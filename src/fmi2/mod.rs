@@ -9,6 +9,7 @@
 use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
+use crate::fmus::{dispatch, AnyInstance};
 use crate::instance::{Call, Component, Status, StatusKind};
 
 pub type fmi2Component = *mut c_void;
@@ -53,7 +54,7 @@ const STATE_MAGIC: u64 = 0x5146_4d55_5354_4154; // "QFMUSTAT"
 /// What an `fmi2Component` points to.
 struct Handle {
     magic: u64,
-    comp: Box<dyn Component>,
+    comp: AnyInstance,
 }
 
 /// What an `fmi2FMUstate` points to: a serialized snapshot.
@@ -111,14 +112,10 @@ fn with_instance(c: fmi2Component, call: Call, f: impl FnOnce(&mut dyn Component
 }
 
 /// [`with_instance`] for a call whose `Component::checked_*` method runs the state-machine
-/// check itself (the calls of every communication point: one dynamic dispatch instead of two).
-fn with_instance_checked_by(c: fmi2Component, call: Call, f: impl FnOnce(&mut dyn Component) -> Status) -> fmi2Status {
-    with_handle(c, call, f)
-}
-
-/// The handle and panic boundary shared by every instance function.
+/// check itself (the calls of every communication point), on the concrete instance: `f`
+/// dispatches with [`dispatch!`], so the call is static and inlined.
 #[inline(always)]
-fn with_handle(c: fmi2Component, call: Call, f: impl FnOnce(&mut dyn Component) -> Status) -> fmi2Status {
+fn with_instance_checked_by(c: fmi2Component, call: Call, f: impl FnOnce(&mut AnyInstance) -> Status) -> fmi2Status {
     if c.is_null() {
         return Status::Error as c_int;
     }
@@ -128,16 +125,29 @@ fn with_handle(c: fmi2Component, call: Call, f: impl FnOnce(&mut dyn Component) 
     if h.magic != INSTANCE_MAGIC {
         return Status::Error as c_int;
     }
-    let result = catch_unwind(AssertUnwindSafe(|| f(&mut *h.comp)));
+    let result = catch_unwind(AssertUnwindSafe(|| f(&mut h.comp)));
     match result {
         Ok(s) => s as c_int,
-        Err(p) => {
-            let msg = format!("{}: internal error (panic: {}); the instance is now in state Fatal", call.name(), panic_message(&*p));
-            let _ = catch_unwind(AssertUnwindSafe(|| h.comp.log(Status::Fatal, &msg)));
-            h.comp.set_fatal();
-            Status::Fatal as c_int
-        }
+        Err(p) => panicked(&mut h.comp, call, &*p),
     }
+}
+
+/// The handle and panic boundary shared by every instance function.
+#[inline(always)]
+fn with_handle(c: fmi2Component, call: Call, f: impl FnOnce(&mut dyn Component) -> Status) -> fmi2Status {
+    with_instance_checked_by(c, call, |any| f(any.as_dyn()))
+}
+
+/// After a panic caught in a call: log it (a panicking logger is ignored), mark the instance
+/// Fatal.
+#[cold]
+#[inline(never)]
+fn panicked(comp: &mut AnyInstance, call: Call, p: &(dyn std::any::Any + Send)) -> fmi2Status {
+    let msg = format!("{}: internal error (panic: {}); the instance is now in state Fatal", call.name(), panic_message(p));
+    let comp = comp.as_dyn();
+    let _ = catch_unwind(AssertUnwindSafe(|| comp.log(Status::Fatal, &msg)));
+    comp.set_fatal();
+    Status::Fatal as c_int
 }
 
 /// Build a slice from a host pointer and count; `None` for a null pointer with a non-zero count.
@@ -334,9 +344,10 @@ pub extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetReal(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Real) -> fmi2Status {
-    with_instance_checked_by(c, Call::GetReal, |comp| {
+    with_instance_checked_by(c, Call::GetReal, |any| {
         // SAFETY: `vr` and `value` point to `nvr` elements (FMI contract).
-        comp.checked_get_real(unsafe { slice(vr, nvr) }, unsafe { slice_mut(value, nvr) })
+        let (vrs, out) = unsafe { (slice(vr, nvr), slice_mut(value, nvr)) };
+        dispatch!(any, i => i.checked_get_real(vrs, out))
     })
 }
 
@@ -391,9 +402,10 @@ pub unsafe extern "C" fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueRef
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Real) -> fmi2Status {
-    with_instance_checked_by(c, Call::SetReal, |comp| {
+    with_instance_checked_by(c, Call::SetReal, |any| {
         // SAFETY: `vr` and `value` point to `nvr` elements (FMI contract).
-        comp.checked_set_real(unsafe { slice(vr, nvr) }, unsafe { slice(value, nvr) })
+        let (vrs, values) = unsafe { (slice(vr, nvr), slice(value, nvr)) };
+        dispatch!(any, i => i.checked_set_real(vrs, values))
     })
 }
 
@@ -631,7 +643,9 @@ pub extern "C" fn fmi2DoStep(
     communicationStepSize: fmi2Real,
     _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
 ) -> fmi2Status {
-    with_instance_checked_by(c, Call::DoStep, |comp| comp.checked_do_step(currentCommunicationPoint, communicationStepSize))
+    with_instance_checked_by(c, Call::DoStep, |any| {
+        dispatch!(any, i => i.checked_do_step(currentCommunicationPoint, communicationStepSize))
+    })
 }
 
 #[no_mangle]

@@ -156,15 +156,45 @@ pub struct FmuKind {
     pub variables: &'static [crate::model::VarInfo],
     /// The equations and notes for documentation/index.html (HTML fragment).
     pub doc_html: &'static str,
-    pub new_instance: fn(Logger, bool) -> Box<dyn Component>,
+    pub new_instance: fn(Logger, bool) -> AnyInstance,
 }
 
-fn make<M: crate::model::Model>(logger: Logger, logging_on: bool) -> Box<dyn Component> {
-    Box::new(Instance::<M>::new(logger, logging_on))
+/// An instance of any model this library serves. The C shim dispatches on it with a `match`
+/// ([`dispatch!`]): static calls the compiler can inline, where a `dyn Component` costs an
+/// indirect call and a second call frame on every FMI call.
+pub enum AnyInstance {
+    Plant(Instance<plant::Plant>),
+    Controller(Instance<controller::SmcBpControllerFmu>),
+    Trajectory(Instance<trajectory::ReferenceTrajectoryFmu>),
+    ClosedLoop(Instance<closed_loop::ClosedLoop>),
+    #[cfg(feature = "test-models")]
+    PanicProbe(Instance<panic_probe::PanicProbe>),
+}
+
+/// `$body` with `$i` bound to the concrete [`Instance`] inside the [`AnyInstance`] `$any`.
+macro_rules! dispatch {
+    ($any:expr, $i:ident => $body:expr) => {
+        match $any {
+            $crate::fmus::AnyInstance::Plant($i) => $body,
+            $crate::fmus::AnyInstance::Controller($i) => $body,
+            $crate::fmus::AnyInstance::Trajectory($i) => $body,
+            $crate::fmus::AnyInstance::ClosedLoop($i) => $body,
+            #[cfg(feature = "test-models")]
+            $crate::fmus::AnyInstance::PanicProbe($i) => $body,
+        }
+    };
+}
+pub(crate) use dispatch;
+
+impl AnyInstance {
+    /// The instance behind the object-safe interface (for the calls off the hot path).
+    pub fn as_dyn(&mut self) -> &mut dyn Component {
+        dispatch!(self, i => i)
+    }
 }
 
 macro_rules! kind {
-    ($gen:ident, $model:ty, $doc:expr) => {
+    ($gen:ident, $variant:ident, $doc:expr) => {
         FmuKind {
             model_name: generated::$gen::MODEL_NAME,
             guid: generated::$gen::GUID,
@@ -172,17 +202,17 @@ macro_rules! kind {
             model_description_xml: generated::$gen::MODEL_DESCRIPTION_XML,
             variables: &generated::$gen::VARIABLES,
             doc_html: $doc,
-            new_instance: make::<$model>,
+            new_instance: |logger, logging_on| AnyInstance::$variant(Instance::new(logger, logging_on)),
         }
     };
 }
 
 /// Every FMU this library serves, chosen at `fmi2Instantiate` by GUID.
 pub static REGISTRY: &[FmuKind] = &[
-    kind!(quadrotor_plant, plant::Plant, plant::DOC_HTML),
-    kind!(smc_bp_controller, controller::SmcBpControllerFmu, controller::DOC_HTML),
-    kind!(reference_trajectory, trajectory::ReferenceTrajectoryFmu, trajectory::DOC_HTML),
-    kind!(quadrotor_closed_loop, closed_loop::ClosedLoop, closed_loop::DOC_HTML),
+    kind!(quadrotor_plant, Plant, plant::DOC_HTML),
+    kind!(smc_bp_controller, Controller, controller::DOC_HTML),
+    kind!(reference_trajectory, Trajectory, trajectory::DOC_HTML),
+    kind!(quadrotor_closed_loop, ClosedLoop, closed_loop::DOC_HTML),
 ];
 
 /// Test-only models (cargo feature `test-models`): instantiable by GUID, but not in

@@ -242,5 +242,5 @@ pub static KIND: FmuKind = FmuKind {
     model_description_xml: MD_XML,
     variables: &VARIABLES,
     doc_html: "",
-    new_instance: super::make::<PanicProbe>,
+    new_instance: |logger, logging_on| super::AnyInstance::PanicProbe(crate::instance::Instance::new(logger, logging_on)),
 };
