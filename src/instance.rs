@@ -361,8 +361,16 @@ impl Clock {
     fn with(start_s: f64, anchor_s: f64, n: u64, h_s: f64) -> Clock {
         let now_s = Clock::at(anchor_s, n, h_s);
         let next_s = if n < Clock::MAX_STEPS { Clock::at(anchor_s, n + 1, h_s) } else { now_s };
-        let same_step_bits = if n < Clock::MAX_STEPS - 1 { h_s.to_bits() } else { 0 };
-        Clock { start_s, anchor_s, n, h_s, now_s, next_s, same_step_bits }
+        Clock { start_s, anchor_s, n, h_s, now_s, next_s, same_step_bits: Clock::same_step_bits(n, h_s) }
+    }
+    /// The value of the `same_step_bits` field at step count `n`.
+    #[inline(always)]
+    fn same_step_bits(n: u64, h_s: f64) -> u64 {
+        if n < Clock::MAX_STEPS - 1 {
+            h_s.to_bits()
+        } else {
+            0
+        }
     }
     #[inline(always)]
     fn at(anchor_s: f64, n: u64, h_s: f64) -> f64 {
@@ -394,8 +402,7 @@ impl Clock {
             Clock::with(self.start_s, self.now_s, 1, h_s)
         } else {
             let n = self.n + 1;
-            let same_step_bits = if n < Clock::MAX_STEPS - 1 { self.same_step_bits } else { 0 };
-            Clock { n, now_s: self.next_s, next_s: Clock::at(self.anchor_s, n + 1, h_s), same_step_bits, ..*self }
+            Clock { n, now_s: self.next_s, next_s: Clock::at(self.anchor_s, n + 1, h_s), same_step_bits: Clock::same_step_bits(n, h_s), ..*self }
         };
     }
     /// Tolerance on a host's communication point: hosts accumulate `t += h`.
@@ -796,6 +803,17 @@ impl<M: Model> Instance<M> {
             }
         }
         None
+    }
+
+    /// The model's step, told whether the calculated outputs are current (computed from the
+    /// present variables, nothing set or stepped since: [`Model::do_step_on_current_outputs`]).
+    #[inline(always)]
+    fn step_model(model: &mut M, vars: &mut M::Vars, outputs_dirty: bool, t_s: f64, h_s: f64) -> Result<(), String> {
+        if outputs_dirty {
+            model.do_step(vars, t_s, h_s)
+        } else {
+            model.do_step_on_current_outputs(vars, t_s, h_s)
+        }
     }
 
     /// The refusal of a `fmi2DoStep` whose arguments the fast test in `do_step` did not
@@ -1364,12 +1382,7 @@ impl<M: Model> Component for Instance<M> {
         }
         if M::STEP_IS_ATOMIC {
             let model = self.model.as_mut().expect("configured at initialization");
-            let stepped = if self.outputs_dirty {
-                model.do_step(&mut self.vars, now, h_s)
-            } else {
-                model.do_step_on_current_outputs(&mut self.vars, now, h_s)
-            };
-            return match stepped {
+            return match Self::step_model(model, &mut self.vars, self.outputs_dirty, now, h_s) {
                 Ok(()) => {
                     debug_assert!(
                         Self::first_non_finite(&self.vars, Some(model), &mut self.internal).is_none(),
@@ -1396,12 +1409,7 @@ impl<M: Model> Component for Instance<M> {
             self.internal_before.clear();
             model.save(&mut self.internal_before);
         }
-        let stepped = if self.outputs_dirty {
-            model.do_step(&mut self.vars, now, h_s)
-        } else {
-            model.do_step_on_current_outputs(&mut self.vars, now, h_s)
-        };
-        let result = stepped.and_then(|()| Self::first_non_finite(&self.vars, Some(model), &mut self.internal).map_or(Ok(()), Err));
+        let result = Self::step_model(model, &mut self.vars, self.outputs_dirty, now, h_s).and_then(|()| Self::first_non_finite(&self.vars, Some(model), &mut self.internal).map_or(Ok(()), Err));
         match result {
             Ok(()) => {
                 self.clock.advance(h_s);

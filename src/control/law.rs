@@ -56,13 +56,13 @@ pub struct TuningInput {
 }
 
 impl ControlOutput {
-    /// The quantities of this sample that the tuning of SPEC §5 uses.
     /// What [`crate::control::Controller::tune`] uses of this output: the tuning sample and
     /// the gains and learning rates it was computed with.
     pub fn tuning_input(&self) -> TuningInput {
         TuningInput { sample: self.tuning_sample(), gains: self.gains, alpha_z: self.alpha_z, alpha_psi: self.alpha_psi }
     }
 
+    /// The quantities of this sample that the tuning of SPEC §5 uses.
     pub fn tuning_sample(&self) -> TuningSample {
         TuningSample {
             e_z: self.e_z,

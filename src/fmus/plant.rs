@@ -21,12 +21,6 @@ pub struct Plant {
 }
 
 impl Plant {
-    /// The state vector held in the output variables.
-    #[inline]
-    pub fn state_of(v: &Vars) -> State {
-        state_of!(v)
-    }
-
     /// The state variables, in place, as a [`State`].
     #[inline]
     fn state_mut(v: &mut Vars) -> &mut State {
