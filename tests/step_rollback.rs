@@ -4,7 +4,15 @@
 //! the rebuilt model is the same model: the FMU state serialized after the failure equals the
 //! one serialized just before it (apart from the FMI state byte, now Error), for the models
 //! with internal state, after enough stepping that that state is far from its start.
+//!
+//! Models that declare a step or an output computation atomic (`Model::STEP_IS_ATOMIC`,
+//! `Model::OUTPUTS_ARE_ATOMIC`) keep that guarantee themselves, and the layer skips its copy:
+//! the randomized tests below hold each such claim to it, and check the controller's use of the
+//! output read before a step.
 
+mod common;
+
+use common::Rng;
 use quadrotor_fmu::fmus::closed_loop::ClosedLoop;
 use quadrotor_fmu::fmus::controller::SmcBpControllerFmu;
 use quadrotor_fmu::fmus::plant::Plant;
@@ -90,29 +98,6 @@ fn closed_loop_step_failing_midway_leaves_the_state_as_before() {
     assert_eq!(inst.time(), failed_at as f64 * h);
 }
 
-/// xorshift64*: a fixed, dependency-free stream of test values.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
-    }
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    /// A value of random sign and a magnitude from 1e-6 to 10^top, log-uniform over the
-    /// scales, or exactly 0.
-    fn up_to(&mut self, top: f64) -> f64 {
-        if self.next() % 8 == 0 {
-            return 0.0;
-        }
-        let sign = if self.next() % 2 == 0 { 1.0 } else { -1.0 };
-        sign * 10f64.powf(-6.0 + self.unit() * (top + 6.0))
-    }
-}
-
 /// The plant declares its step atomic (`Model::STEP_IS_ATOMIC`): the layer then neither backs
 /// up nor re-checks it. Hold it to that: over states and inputs of every scale up to 1e300
 /// (many steps overflow, leave the position box, or need too many sub-steps), a failed step
@@ -130,19 +115,19 @@ fn plant_step_is_atomic_as_declared() {
     for case in 0..20_000 {
         let mut v = V::default();
         // The largest scale of this case: from 1e-6 to 1e300.
-        let top = -6.0 + 306.0 * rng.unit().powi(2);
+        let top = -6.0 + 306.0 * rng.uniform(0.0, 1.0).powi(2);
         // The position box is |x|, |y|, |z| <= 1e4 m: positions mostly inside it.
         for (i, &r) in state.iter().enumerate() {
-            let x = if i < 3 && rng.next() % 2 == 0 { (rng.unit() * 2.0 - 1.0) * 1e4 } else { rng.up_to(top) };
+            let x = if i < 3 && rng.next_u64() % 2 == 0 { (rng.uniform(0.0, 1.0) * 2.0 - 1.0) * 1e4 } else { rng.up_to(top) };
             assert!(v.set_real(r, x));
         }
         for &r in &inputs {
             assert!(v.set_real(r, rng.up_to(top)));
         }
-        let h = 10f64.powf(-4.0 + 4.0 * rng.unit());
-        if rng.next() % 4 == 0 {
+        let h = 10f64.powf(-4.0 + 4.0 * rng.uniform(0.0, 1.0));
+        if rng.next_u64() % 4 == 0 {
             // Up to 100 sub-steps, or more than the 1e6 allowed (refused before any work).
-            let substeps = if rng.next() % 2 == 0 { 1.0 + 99.0 * rng.unit() } else { 1e6 * (1.0 + 1e3 * rng.unit()) };
+            let substeps = if rng.next_u64() % 2 == 0 { 1.0 + 99.0 * rng.uniform(0.0, 1.0) } else { 1e6 * (1.0 + 1e3 * rng.uniform(0.0, 1.0)) };
             assert!(v.set_real(vr::<Plant>("max_step"), h / substeps));
         }
         let mut model = Plant::configure(&v).expect("the default parameters are valid");
@@ -188,14 +173,14 @@ fn controller_step_is_atomic_as_declared() {
         assert!(v.set_integer(vr::<C>("method"), 1 + (run % 3) as i32));
         let mut model = C::configure(&v).expect("the default parameters are valid");
         // The largest scale of this run: from 1e-6 to 1e300.
-        let top = -6.0 + 306.0 * rng.unit().powi(3);
+        let top = -6.0 + 306.0 * rng.uniform(0.0, 1.0).powi(3);
         for k in 0..30 {
             for &r in &inputs {
                 assert!(v.set_real(r, rng.up_to(top)));
             }
             // The output read before the step (as a host does): the step may tune on it. The
             // computation is atomic too (OUTPUTS_ARE_ATOMIC).
-            let current = rng.next() % 2 == 0 && {
+            let current = rng.next_u64() % 2 == 0 && {
                 let before = v.clone();
                 match model.compute_outputs(&mut v, 0.0) {
                     Ok(()) => {
@@ -255,14 +240,14 @@ fn trajectory_outputs_are_atomic_as_declared() {
     let (mut ok, mut refused) = (0, 0);
     for case in 0..60_000 {
         let mut v = V::default();
-        let n = 2 + (rng.next() % 9) as i32;
+        let n = 2 + (rng.next_u64() % 9) as i32;
         assert!(v.set_integer(vr::<T>("n_waypoints"), n));
         // Half the cases near the top of the range, where a derivative overflows.
-        let top = if rng.next() % 2 == 0 { 290.0 + 10.0 * rng.unit() } else { -6.0 + 306.0 * rng.unit() };
+        let top = if rng.next_u64() % 2 == 0 { 290.0 + 10.0 * rng.uniform(0.0, 1.0) } else { -6.0 + 306.0 * rng.uniform(0.0, 1.0) };
         // Increasing times, some segments very short (large derivatives).
         let mut times = vec![0.0];
         for _ in 1..n {
-            let exp = if rng.next() % 2 == 0 { -6.0 + 2.0 * rng.unit() } else { -6.0 + 8.0 * rng.unit() };
+            let exp = if rng.next_u64() % 2 == 0 { -6.0 + 2.0 * rng.uniform(0.0, 1.0) } else { -6.0 + 8.0 * rng.uniform(0.0, 1.0) };
             times.push(times.last().unwrap() + 10f64.powf(exp));
         }
         for (i, &t) in times.iter().enumerate() {
@@ -273,11 +258,11 @@ fn trajectory_outputs_are_atomic_as_declared() {
         }
         let model = T::configure(&v).expect("finite waypoints at increasing times");
         // Mostly inside a segment, sometimes before the first or after the last waypoint.
-        let seg = (rng.next() % (n as u64 + 1)) as usize;
+        let seg = (rng.next_u64() % (n as u64 + 1)) as usize;
         let at = match seg {
-            0 => -rng.unit(),
-            s if s == n as usize => times[n as usize - 1] + rng.unit(),
-            s => times[s - 1] + (times[s] - times[s - 1]) * rng.unit(),
+            0 => -rng.uniform(0.0, 1.0),
+            s if s == n as usize => times[n as usize - 1] + rng.uniform(0.0, 1.0),
+            s => times[s - 1] + (times[s] - times[s - 1]) * rng.uniform(0.0, 1.0),
         };
         let before = v.clone();
         match model.compute_outputs(&mut v, at) {
@@ -415,12 +400,12 @@ fn controller_tunes_on_the_present_inputs_whatever_was_read_before() {
     init(&mut plain);
     let mut rng = Rng(0xfeed_beef_0000_0042);
     // Moderate inputs (a climb and turn demand around hover): every step succeeds.
-    let sample = |rng: &mut Rng| -> Vec<f64> { (0..30).map(|_| 0.2 * (rng.unit() - 0.5)).collect() };
+    let sample = |rng: &mut Rng| -> Vec<f64> { (0..30).map(|_| 0.2 * (rng.uniform(0.0, 1.0) - 0.5)).collect() };
     let mut snapshot: Option<Vec<u8>> = None;
     let (mut u_r, mut u_p) = (vec![0.0; outs.len()], vec![0.0; outs.len()]);
     for k in 0..600 {
         let x = sample(&mut rng);
-        let restored = match rng.next() % 4 {
+        let restored = match rng.next_u64() % 4 {
             // Read U, then set other inputs: the output read is stale.
             0 => {
                 assert_eq!(reader.set_real(&inputs, &sample(&mut rng)), Status::Ok);
@@ -453,7 +438,7 @@ fn controller_tunes_on_the_present_inputs_whatever_was_read_before() {
         if !restored {
             assert_eq!(plain.set_real(&inputs, &x), Status::Ok);
         }
-        if rng.next() % 50 == 0 {
+        if rng.next_u64() % 50 == 0 {
             assert_eq!(reader.get_real(&outs, &mut u_r), Status::Ok);
             snapshot = Some(reader.serialize());
         }

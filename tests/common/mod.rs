@@ -441,6 +441,15 @@ impl Rng {
     pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
         lo + (hi - lo) * ((self.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
     }
+    /// A value of random sign and a magnitude from 1e-6 to 10^top, log-uniform over the
+    /// scales, or exactly 0 (one draw in eight).
+    pub fn up_to(&mut self, top: f64) -> f64 {
+        if self.next_u64() % 8 == 0 {
+            return 0.0;
+        }
+        let sign = if self.next_u64() % 2 == 0 { 1.0 } else { -1.0 };
+        sign * 10f64.powf(-6.0 + self.uniform(0.0, 1.0) * (top + 6.0))
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
