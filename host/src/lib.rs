@@ -9,6 +9,10 @@
 //!   sampling (source outputs, then direct-feedthrough slaves, then the remaining inputs, then
 //!   every doStep), recording chosen variables; [`write_csv`] writes the result.
 //!
+//! The `fmi` crate unpacks the FMU, parses its modelDescription and loads its library; the
+//! slaves then call the library's C functions through pointers taken once at instantiation
+//! (`raw`, the crate's only `unsafe` module), not through the crate's per-call wrappers.
+//!
 //! This crate is separate from the FMU library on purpose: the importer's C logger
 //! (`fmi-sys`) exports a `callback_log` symbol that must not end up in the FMU's shared library.
 //!
@@ -24,12 +28,15 @@
 //! rec.write_csv("results/fall.csv")?;
 //! # Ok(()) }
 //! ```
-#![forbid(unsafe_code)]
+#![deny(unsafe_code)]
 
 pub mod cosim;
 pub mod error;
 pub mod fmu_log;
 pub mod paper;
+// The only module with `unsafe`: the C calls into a loaded FMU.
+#[allow(unsafe_code)]
+mod raw;
 pub mod slave;
 
 pub use cosim::{steps_between, write_csv, CoSimulation, Recording, Stage};

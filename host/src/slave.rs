@@ -5,14 +5,14 @@ use std::collections::{HashMap, VecDeque};
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
 
+use fmi::fmi2::binding::{self, fmi2Status};
 use fmi::fmi2::import::Fmi2Import;
-use fmi::fmi2::instance::{CoSimulation as _, Common as _, InstanceCS};
 use fmi::fmi2::schema as md;
-use fmi::fmi2::{Fmi2Error, Fmi2Res};
 use fmi::traits::FmiImport as _;
 
 use crate::error::{FmiStatus, HostError, Result};
 use crate::fmu_log::{self, FmuLogRecord};
+use crate::raw::{self, RawInstance};
 
 /// The type of a variable.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -350,15 +350,12 @@ impl Fmu {
             .map_err(|()| HostError::DuplicateInstance { instance: instance_name.to_string() })?;
         let sink = LogSink(instance_name.to_string());
         let mut log = Vec::new();
-        let instance = self.0.import.instantiate_cs(instance_name, false, options.logging_on);
+        let instance = RawInstance::instantiate(&self.0.import, instance_name, false, options.logging_on);
         fmu_log::drain_into(instance_name, &mut log);
         let instance = instance.map_err(|e| HostError::Instantiate {
             model: self.0.model_name.clone(),
             instance: instance_name.to_string(),
-            message: match e {
-                fmi::Error::Instantiation => "fmi2Instantiate returned NULL".to_string(),
-                other => other.to_string(),
-            },
+            message: e.unwrap_or_else(|| "fmi2Instantiate returned NULL".to_string()),
             log: log.clone(),
         })?;
         let mut slave = FmuSlave {
@@ -477,7 +474,7 @@ const HISTORY: usize = 256;
 pub struct FmuSlave {
     // Field order = drop order: free the instance (and unload its library handle), stop log
     // capture, then release the unpacked folder.
-    instance: InstanceCS,
+    instance: RawInstance,
     _sink: LogSink,
     fmu: Fmu,
     name: String,
@@ -492,13 +489,14 @@ impl std::fmt::Debug for FmuSlave {
     }
 }
 
-fn status_of(r: std::result::Result<Fmi2Res, Fmi2Error>) -> Option<FmiStatus> {
+/// `None` for fmi2OK and fmi2Warning; a status outside the standard's six counts as fmi2Error.
+fn status_of(r: fmi2Status) -> Option<FmiStatus> {
     match r {
-        Ok(Fmi2Res::OK) | Ok(Fmi2Res::Warning) => None,
-        Ok(Fmi2Res::Pending) => Some(FmiStatus::Pending),
-        Err(Fmi2Error::Discard) => Some(FmiStatus::Discard),
-        Err(Fmi2Error::Fatal) => Some(FmiStatus::Fatal),
-        Err(Fmi2Error::Error) | Err(Fmi2Error::TypesPlatformMismatch(_)) => Some(FmiStatus::Error),
+        binding::fmi2Status_fmi2OK | binding::fmi2Status_fmi2Warning => None,
+        binding::fmi2Status_fmi2Discard => Some(FmiStatus::Discard),
+        binding::fmi2Status_fmi2Fatal => Some(FmiStatus::Fatal),
+        binding::fmi2Status_fmi2Pending => Some(FmiStatus::Pending),
+        _ => Some(FmiStatus::Error),
     }
 }
 
@@ -573,9 +571,9 @@ impl FmuSlave {
         &mut self,
         call: &'static str,
         names: impl FnOnce() -> Vec<String>,
-        r: std::result::Result<Fmi2Res, Fmi2Error>,
+        r: fmi2Status,
     ) -> Result<()> {
-        if matches!(r, Ok(Fmi2Res::OK | Fmi2Res::Warning)) && fmu_log::routed_count() == self.drained_at {
+        if raw::succeeded(r) && fmu_log::routed_count() == self.drained_at {
             return Ok(());
         }
         self.check_slow(call, names, r)
@@ -587,7 +585,7 @@ impl FmuSlave {
         &mut self,
         call: &'static str,
         names: impl FnOnce() -> Vec<String>,
-        r: std::result::Result<Fmi2Res, Fmi2Error>,
+        r: fmi2Status,
     ) -> Result<()> {
         let status = status_of(r);
         let mut log = Vec::new();
@@ -682,7 +680,7 @@ impl FmuSlave {
 
     /// fmi2GetInteger on pre-resolved Integer/Enumeration variables, into `out` (same length).
     pub fn get_integers(&mut self, refs: &IntegerRefs, out: &mut [i32]) -> Result<()> {
-        // The length check matters: the `fmi` crate's get_integer does not compare the lengths.
+        // Checked here: the FMU is told the number of references, and must get as many slots.
         self.check_refs(&refs.0, out.len())?;
         let r = self.instance.get_integer(&refs.0.vrs, out);
         self.check("fmi2GetInteger", || refs.0.names.clone(), r)
@@ -773,7 +771,7 @@ impl FmuSlave {
 
     /// fmi2SetDebugLogging.
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<()> {
-        let r = self.instance.set_debug_logging(on, categories);
+        let r = self.instance.set_debug_logging(on, categories).map_err(HostError::Usage)?;
         self.check("fmi2SetDebugLogging", Vec::new, r)
     }
 

@@ -280,3 +280,49 @@ fn recording_writes_csv() {
     assert_eq!(rec.column("vz").unwrap().len(), 11);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// An FMU whose library lacks one FMI 2.0 function is refused when it is instantiated, with
+/// the function named (the host takes every function pointer up front; it never finds out at
+/// the first call).
+#[test]
+fn a_library_without_fmi2_do_step_is_refused_at_instantiation_naming_it() {
+    use std::io::Write;
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("no_do_step");
+    std::fs::create_dir_all(&dir).unwrap();
+    // Every function the host takes except fmi2DoStep; none is ever called.
+    let functions = [
+        "fmi2Instantiate", "fmi2FreeInstance", "fmi2SetDebugLogging", "fmi2SetupExperiment",
+        "fmi2EnterInitializationMode", "fmi2ExitInitializationMode", "fmi2Terminate", "fmi2Reset",
+        "fmi2GetReal", "fmi2GetInteger", "fmi2GetBoolean", "fmi2SetReal", "fmi2SetInteger", "fmi2SetBoolean",
+    ];
+    let source: String = functions.iter().map(|f| format!("int {f}(void) {{ return 0; }}\n")).collect();
+    std::fs::write(dir.join("lib.c"), source).unwrap();
+    let lib = dir.join("QuadrotorPlant.so");
+    let cc = std::process::Command::new("cc")
+        .args(["-shared", "-fPIC", "-o"])
+        .arg(&lib)
+        .arg(dir.join("lib.c"))
+        .status()
+        .expect("a C compiler (cc) is needed, as for building fmi-sys");
+    assert!(cc.success());
+    // The packaged plant's modelDescription: modelIdentifier QuadrotorPlant.
+    let mut packaged = zip::ZipArchive::new(std::fs::File::open(fmu_path("QuadrotorPlant")).unwrap()).unwrap();
+    let mut xml = Vec::new();
+    std::io::Read::read_to_end(&mut packaged.by_name("modelDescription.xml").unwrap(), &mut xml).unwrap();
+    let fmu_file = dir.join("NoDoStep.fmu");
+    let mut zip = zip::ZipWriter::new(std::fs::File::create(&fmu_file).unwrap());
+    let opts = zip::write::SimpleFileOptions::default();
+    zip.start_file("modelDescription.xml", opts).unwrap();
+    zip.write_all(&xml).unwrap();
+    zip.start_file("binaries/linux64/QuadrotorPlant.so", opts).unwrap();
+    zip.write_all(&std::fs::read(&lib).unwrap()).unwrap();
+    zip.finish().unwrap();
+
+    let fmu = Fmu::open(&fmu_file).unwrap();
+    let e = fmu.instantiate_with("no_do_step", &quiet()).unwrap_err();
+    let text = e.to_string();
+    assert!(matches!(e, HostError::Instantiate { .. }), "{e:?}");
+    assert!(text.contains("instantiating 'no_do_step' failed: the shared library has no fmi2DoStep"), "{text}");
+    // The name is free again: the failed instantiation left no log route behind.
+    assert!(matches!(fmu.instantiate_with("no_do_step", &quiet()).unwrap_err(), HostError::Instantiate { .. }));
+}
