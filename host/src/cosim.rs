@@ -12,6 +12,9 @@
 //! 5. `doStep(t_k, h)` on every slave, in the order they were given.
 //!
 //! An algebraic loop (a cycle through feedthrough slaves) is refused.
+//!
+//! The inputs a stage sets on one slave go in one fmi2SetReal, whichever connections they come
+//! from (the controller's 18 references and 12 states: one call of 30).
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -26,7 +29,6 @@ struct Connection {
     to: usize,
     src: RealRefs,
     dst: RealRefs,
-    buf: Vec<f64>,
 }
 
 /// The recorded variables of one slave.
@@ -55,16 +57,36 @@ struct Plan {
     feedthrough: Vec<(usize, Vec<usize>, Vec<usize>)>,
     /// Connections written in stage 3.
     last_writes: Vec<usize>,
+    /// The fmi2SetReal calls of stages 2 and 3: per stage, one per slave.
+    writes: Vec<Write>,
     /// Stages 1-3 as one flat list, in order (what a communication point runs).
     transfers: Vec<Transfer>,
+    /// How many values the connections carry (`CoSimulation::values` has this length).
+    n_values: usize,
 }
 
-/// One propagation step of a connection (an index into `CoSimulation::connections`).
+/// A range of `CoSimulation::values`.
+#[derive(Clone, Copy, Debug)]
+struct Span {
+    start: usize,
+    end: usize,
+}
+
+/// The inputs of one slave set in one call: the `dst` of several connections, whose values
+/// sit next to each other.
+#[derive(Debug)]
+struct Write {
+    to: usize,
+    dst: RealRefs,
+    at: Span,
+}
+
+/// One propagation step.
 #[derive(Clone, Copy, Debug)]
 enum Transfer {
-    /// fmi2GetReal of the connection's outputs into its buffer.
-    Read(usize),
-    /// fmi2SetReal of the connection's buffer into its inputs.
+    /// fmi2GetReal of connection `.0`'s outputs into `values[.1]`.
+    Read(usize, Span),
+    /// fmi2SetReal of `Plan::writes[.0]`.
     Write(usize),
 }
 
@@ -128,6 +150,9 @@ pub struct CoSimulation {
     labels: Vec<String>,
     /// Built on first use, dropped by [`CoSimulation::connect`]; shared, not cloned, per run.
     plan: Option<Rc<Plan>>,
+    /// The values in transit, laid out by the plan (each connection's values where its read
+    /// puts them and its slave's write takes them).
+    values: Vec<f64>,
 }
 
 impl CoSimulation {
@@ -145,6 +170,7 @@ impl CoSimulation {
             probes: Vec::new(),
             labels: vec!["t".to_string()],
             plan: None,
+            values: Vec::new(),
         })
     }
 
@@ -213,7 +239,7 @@ impl CoSimulation {
         for n in names {
             self.driven.insert((b, n.to_string()), c);
         }
-        self.connections.push(Connection { from: a, to: b, src, dst, buf: vec![0.0; names.len()] });
+        self.connections.push(Connection { from: a, to: b, src, dst });
         self.plan = None;
         Ok(())
     }
@@ -358,13 +384,52 @@ impl CoSimulation {
         let first_reads = conns(&|c| !ft[c.from]);
         let feedthrough: Vec<_> = order.iter().map(|&i| (i, conns(&|c| c.to == i), conns(&|c| c.from == i))).collect();
         let last_writes = conns(&|c| !ft[c.to]);
-        let mut transfers: Vec<Transfer> = first_reads.iter().map(|&c| Transfer::Read(c)).collect();
-        for (_, ins, outs) in &feedthrough {
-            transfers.extend(ins.iter().map(|&c| Transfer::Write(c)));
-            transfers.extend(outs.iter().map(|&c| Transfer::Read(c)));
+
+        // The writes: the feedthrough slaves' inputs one stage each, then stage 3, each stage's
+        // connections grouped by destination slave (first appearance first). Every connection
+        // goes into a feedthrough slave (its stage-2 group) or into another one (stage 3), so
+        // laying the groups out one after the other places every connection's values.
+        let mut groups: Vec<(usize, Vec<usize>)> = feedthrough.iter().map(|(i, ins, _)| (*i, ins.clone())).collect();
+        let mut stage3: Vec<(usize, Vec<usize>)> = Vec::new();
+        for &c in &last_writes {
+            let to = self.connections[c].to;
+            match stage3.iter_mut().find(|(t, _)| *t == to) {
+                Some((_, cs)) => cs.push(c),
+                None => stage3.push((to, vec![c])),
+            }
         }
-        transfers.extend(last_writes.iter().map(|&c| Transfer::Write(c)));
-        Ok(Plan { first_reads, feedthrough, last_writes, transfers })
+        groups.extend(stage3);
+        // Within a call, in value-reference order: an FMU that stores its variables in that
+        // order (ours do) then takes the values as one block.
+        for (_, cs) in &mut groups {
+            cs.sort_by_key(|&c| self.connections[c].dst.value_references().iter().min().copied());
+        }
+        let mut at = vec![Span { start: 0, end: 0 }; self.connections.len()];
+        let mut writes = Vec::with_capacity(groups.len());
+        let mut n_values = 0;
+        for (to, cs) in &groups {
+            let start = n_values;
+            let mut names: Vec<&str> = Vec::new();
+            for &c in cs {
+                let dst = &self.connections[c].dst;
+                at[c] = Span { start: n_values, end: n_values + dst.len() };
+                n_values += dst.len();
+                names.extend(dst.names().iter().map(String::as_str));
+            }
+            writes.push(Write { to: *to, dst: self.slaves[*to].real_refs(&names)?, at: Span { start, end: n_values } });
+        }
+
+        let mut transfers: Vec<Transfer> = first_reads.iter().map(|&c| Transfer::Read(c, at[c])).collect();
+        let mut g = 0;
+        for (_, ins, outs) in &feedthrough {
+            if !ins.is_empty() {
+                transfers.push(Transfer::Write(g));
+            }
+            g += 1;
+            transfers.extend(outs.iter().map(|&c| Transfer::Read(c, at[c])));
+        }
+        transfers.extend((g..writes.len()).map(Transfer::Write));
+        Ok(Plan { first_reads, feedthrough, last_writes, writes, transfers, n_values })
     }
 
     fn plan(&mut self) -> Result<Rc<Plan>> {
@@ -372,6 +437,7 @@ impl CoSimulation {
             return Ok(Rc::clone(plan));
         }
         let plan = Rc::new(self.build_plan()?);
+        self.values = vec![0.0; plan.n_values];
         self.plan = Some(Rc::clone(&plan));
         Ok(plan)
     }
@@ -398,21 +464,17 @@ impl CoSimulation {
         Ok(out)
     }
 
-    fn read(&mut self, c: usize) -> Result<()> {
-        let conn = &mut self.connections[c];
-        self.slaves[conn.from].get_reals(&conn.src, &mut conn.buf)
-    }
-
-    fn write(&mut self, c: usize) -> Result<()> {
-        let conn = &self.connections[c];
-        self.slaves[conn.to].set_reals(&conn.dst, &conn.buf)
-    }
-
     fn exchange_with(&mut self, plan: &Plan) -> Result<()> {
         for &x in &plan.transfers {
             match x {
-                Transfer::Read(c) => self.read(c)?,
-                Transfer::Write(c) => self.write(c)?,
+                Transfer::Read(c, at) => {
+                    let conn = &self.connections[c];
+                    self.slaves[conn.from].get_reals(&conn.src, &mut self.values[at.start..at.end])?;
+                }
+                Transfer::Write(w) => {
+                    let w = &plan.writes[w];
+                    self.slaves[w.to].set_reals(&w.dst, &self.values[w.at.start..w.at.end])?;
+                }
             }
         }
         Ok(())
