@@ -144,43 +144,47 @@ impl RawInstance {
         Ok(RawInstance { component, f, _callbacks: callbacks, _binding: lib })
     }
 
+    /// An fmi2GetXXX call: `min(vrs.len(), out.len())` references, as many values.
+    #[inline(always)]
+    fn get<T>(&mut self, f: GetFn<T>, vrs: &[u32], out: &mut [T]) -> fmi2Status {
+        let n = vrs.len().min(out.len());
+        // SAFETY: a live component of this library, and its fmi2GetXXX for `T`; `vrs` and
+        // `out` hold at least `n` elements (the FMU reads `n` references, writes `n` values).
+        unsafe { f(self.component, vrs.as_ptr(), n, out.as_mut_ptr()) }
+    }
+
+    /// An fmi2SetXXX call: `min(vrs.len(), values.len())` references, as many values.
+    #[inline(always)]
+    fn set<T>(&mut self, f: SetFn<T>, vrs: &[u32], values: &[T]) -> fmi2Status {
+        let n = vrs.len().min(values.len());
+        // SAFETY: as in `get`; the FMU only reads `n` references and values.
+        unsafe { f(self.component, vrs.as_ptr(), n, values.as_ptr()) }
+    }
+
     #[inline(always)]
     pub(crate) fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> fmi2Status {
-        let n = vrs.len().min(out.len());
-        // SAFETY: a live component of this library; `vrs` and `out` hold at least `n` elements
-        // (the FMU reads `n` references and writes `n` values).
-        unsafe { (self.f.get_real)(self.component, vrs.as_ptr(), n, out.as_mut_ptr()) }
+        self.get(self.f.get_real, vrs, out)
     }
 
     #[inline(always)]
     pub(crate) fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> fmi2Status {
-        let n = vrs.len().min(values.len());
-        // SAFETY: as in get_real; the FMU only reads `n` references and values.
-        unsafe { (self.f.set_real)(self.component, vrs.as_ptr(), n, values.as_ptr()) }
+        self.set(self.f.set_real, vrs, values)
     }
 
     pub(crate) fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> fmi2Status {
-        let n = vrs.len().min(out.len());
-        // SAFETY: as in get_real.
-        unsafe { (self.f.get_integer)(self.component, vrs.as_ptr(), n, out.as_mut_ptr()) }
+        self.get(self.f.get_integer, vrs, out)
     }
 
     pub(crate) fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> fmi2Status {
-        let n = vrs.len().min(values.len());
-        // SAFETY: as in set_real.
-        unsafe { (self.f.set_integer)(self.component, vrs.as_ptr(), n, values.as_ptr()) }
+        self.set(self.f.set_integer, vrs, values)
     }
 
     pub(crate) fn get_boolean(&mut self, vrs: &[u32], out: &mut [fmi2Boolean]) -> fmi2Status {
-        let n = vrs.len().min(out.len());
-        // SAFETY: as in get_real.
-        unsafe { (self.f.get_boolean)(self.component, vrs.as_ptr(), n, out.as_mut_ptr()) }
+        self.get(self.f.get_boolean, vrs, out)
     }
 
     pub(crate) fn set_boolean(&mut self, vrs: &[u32], values: &[fmi2Boolean]) -> fmi2Status {
-        let n = vrs.len().min(values.len());
-        // SAFETY: as in set_real.
-        unsafe { (self.f.set_boolean)(self.component, vrs.as_ptr(), n, values.as_ptr()) }
+        self.set(self.f.set_boolean, vrs, values)
     }
 
     #[inline(always)]
