@@ -159,7 +159,7 @@ fn main() {
             row("QuadrotorClosedLoop, one 60 s doStep", "sim_run", "closed_loop_fmu_one_step", ""),
         ];
         report::print_ratios(&root, "60 s paper scenario, 60 001 communication points (criterion medians per scenario)", &rows);
-        const ROUNDS: usize = 15;
+        const ROUNDS: usize = 41;
         report::interleaved_header("60 s paper scenario (per scenario)", ROUNDS);
         let mut per_step = Vec::new();
         for r in &rows {
