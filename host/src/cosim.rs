@@ -63,6 +63,21 @@ struct Plan {
     transfers: Vec<Transfer>,
     /// How many values the connections carry (`CoSimulation::values` has this length).
     n_values: usize,
+    /// The recorded Real variables, per probe: those a connection reads, copied from
+    /// `CoSimulation::values`, and the rest, read with one fmi2GetReal.
+    samples: Vec<Sample>,
+}
+
+/// How the recorded variables of one slave are sampled.
+#[derive(Debug)]
+struct Sample {
+    slave: usize,
+    /// Real variables a connection reads: (index into `CoSimulation::values`, column).
+    copies: Vec<(usize, usize)>,
+    /// The other Real variables, and their columns.
+    reads: Option<(RealRefs, Vec<usize>)>,
+    /// The Integer variables, and their columns.
+    integers: Option<(IntegerRefs, Vec<usize>)>,
 }
 
 /// A range of `CoSimulation::values`.
@@ -306,6 +321,7 @@ impl CoSimulation {
         };
         let slave = &self.slaves[i];
         let probe = &mut self.probes[p];
+        self.plan = None;
         match v.ty {
             VarType::Real => {
                 let (names, mut cols) = match probe.reals.take() {
@@ -429,7 +445,31 @@ impl CoSimulation {
             transfers.extend(outs.iter().map(|&c| Transfer::Read(c, at[c])));
         }
         transfers.extend((g..writes.len()).map(Transfer::Write));
-        Ok(Plan { first_reads, feedthrough, last_writes, writes, transfers, n_values })
+
+        // A recorded variable that a connection reads is copied from where that read put it.
+        // The value is still current when the row is recorded: a feedthrough slave's inputs
+        // are all set before its outputs are read, and the outputs a connection reads from any
+        // other slave depend on no input (that is why it is not a feedthrough slave).
+        let mut samples = Vec::new();
+        for p in &self.probes {
+            let (mut copies, mut names, mut rest) = (Vec::new(), Vec::new(), Vec::new());
+            let (real_names, real_cols) = p.reals.as_ref().map_or((&[][..], &[][..]), |(r, c)| (r.names(), &c[..]));
+            for (name, &col) in real_names.iter().zip(real_cols) {
+                let read = self.connections.iter().enumerate().filter(|(_, c)| c.from == p.slave).find_map(|(c, conn)| {
+                    conn.src.names().iter().position(|n| n == name).map(|j| at[c].start + j)
+                });
+                match read {
+                    Some(ix) => copies.push((ix, col)),
+                    None => {
+                        names.push(name.as_str());
+                        rest.push(col);
+                    }
+                }
+            }
+            let reads = if names.is_empty() { None } else { Some((self.slaves[p.slave].real_refs(&names)?, rest)) };
+            samples.push(Sample { slave: p.slave, copies, reads, integers: p.integers.clone() });
+        }
+        Ok(Plan { first_reads, feedthrough, last_writes, writes, transfers, n_values, samples })
     }
 
     fn plan(&mut self) -> Result<Rc<Plan>> {
@@ -503,11 +543,14 @@ impl CoSimulation {
     }
 
     /// Append the recorded variables at time `t` to `rec`.
-    fn sample(&mut self, t: f64, rec: &mut Recording, row: &mut [f64], ints: &mut Vec<i32>) -> Result<()> {
+    fn sample(&mut self, plan: &Plan, t: f64, rec: &mut Recording, row: &mut [f64], ints: &mut Vec<i32>) -> Result<()> {
         row[0] = t;
-        for p in &self.probes {
-            let s = &mut self.slaves[p.slave];
-            if let Some((refs, cols)) = &p.reals {
+        for p in &plan.samples {
+            for &(ix, col) in &p.copies {
+                row[col] = self.values[ix];
+            }
+            if let Some((refs, cols)) = &p.reads {
+                let s = &mut self.slaves[p.slave];
                 let mut vals = [0.0f64; 32];
                 if refs.len() <= vals.len() {
                     s.get_reals(refs, &mut vals[..refs.len()])?;
@@ -524,7 +567,7 @@ impl CoSimulation {
             }
             if let Some((refs, cols)) = &p.integers {
                 ints.resize(refs.len(), 0);
-                s.get_integers(refs, ints)?;
+                self.slaves[p.slave].get_integers(refs, ints)?;
                 for (j, &col) in cols.iter().enumerate() {
                     row[col] = f64::from(ints[j]);
                 }
@@ -562,7 +605,7 @@ impl CoSimulation {
             let t = t0 + k as f64 * h;
             let at = |e: HostError| HostError::AtTime { t, k, source: Box::new(e) };
             self.exchange_with(&plan).map_err(at)?;
-            self.sample(t, &mut rec, &mut row, &mut ints).map_err(at)?;
+            self.sample(&plan, t, &mut rec, &mut row, &mut ints).map_err(at)?;
             each(k, t, &row).map_err(at)?;
             if k < n_steps {
                 for s in &mut self.slaves {
