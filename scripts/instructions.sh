@@ -53,4 +53,5 @@ row "trajectory doStep + get 18 (per step)" "$traj" "$(per_iter "$abi" c_abi_ste
 row "trajectory doStep + get none, the calls alone (per step)" "$traj" "$(per_iter "$abi" c_abi_calls_only 2000 12000)"
 sim=$(per_iter "$cosim" sim_run 1 2)
 row "60 s scenario, 3 FMUs through the master (per scenario)" "$sim" "$(per_iter "$cosim" master_three_fmus 1 2)"
+row "60 s scenario, the same recording 32 channels (per scenario)" "$(per_iter "$cosim" sim_run_recorded 1 2)" "$(per_iter "$cosim" master_three_fmus_recorded 1 2)"
 row "60 s scenario, QuadrotorClosedLoop (per scenario)" "$sim" "$(per_iter "$cosim" closed_loop_fmu_one_step 1 2)"
