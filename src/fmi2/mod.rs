@@ -105,9 +105,12 @@ fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
 /// The panic boundary for every instance function: check the handle, check the call against
 /// the state machine, run `f`; a panic becomes `fmi2Fatal`.
 fn with_instance(c: fmi2Component, call: Call, f: impl FnOnce(&mut dyn Component) -> Status) -> fmi2Status {
-    with_handle(c, call, |comp| match comp.check_call(call) {
-        Ok(()) => f(comp),
-        Err(s) => s,
+    with_instance_checked_by(c, call, |any| {
+        let comp = any.as_dyn();
+        match comp.check_call(call) {
+            Ok(()) => f(comp),
+            Err(s) => s,
+        }
     })
 }
 
@@ -130,12 +133,6 @@ fn with_instance_checked_by(c: fmi2Component, call: Call, f: impl FnOnce(&mut An
         Ok(s) => s as c_int,
         Err(p) => panicked(&mut h.comp, call, &*p),
     }
-}
-
-/// The handle and panic boundary shared by every instance function.
-#[inline(always)]
-fn with_handle(c: fmi2Component, call: Call, f: impl FnOnce(&mut dyn Component) -> Status) -> fmi2Status {
-    with_instance_checked_by(c, call, |any| f(any.as_dyn()))
 }
 
 /// After a panic caught in a call: log it (a panicking logger is ignored), mark the instance
@@ -176,10 +173,6 @@ unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
         // SAFETY: the caller guarantees `p` points to `n` writable elements.
         Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
     }
-}
-
-fn null_arg(comp: &dyn Component, call: Call, what: &str) -> Status {
-    comp.null_argument(call, what)
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -281,12 +274,12 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     with_instance(c, Call::SetDebugLogging, |comp| {
         // SAFETY: `categories` points to `nCategories` C strings (FMI contract).
         let Some(cats) = (unsafe { slice(categories, nCategories) }) else {
-            return null_arg(comp, Call::SetDebugLogging, "categories");
+            return comp.null_argument(Call::SetDebugLogging, "categories");
         };
         let mut names = Vec::with_capacity(cats.len());
         for p in cats {
             if p.is_null() {
-                return null_arg(comp, Call::SetDebugLogging, "categories[i]");
+                return comp.null_argument(Call::SetDebugLogging, "categories[i]");
             }
             // SAFETY: non-null entries are NUL-terminated strings owned by the host.
             names.push(unsafe { CStr::from_ptr(*p) }.to_string_lossy().into_owned());
@@ -356,7 +349,7 @@ pub unsafe extern "C" fn fmi2GetInteger(c: fmi2Component, vr: *const fmi2ValueRe
     with_instance(c, Call::GetInteger, |comp| {
         // SAFETY: `vr` and `value` point to `nvr` elements (FMI contract).
         let (Some(vrs), Some(out)) = (unsafe { slice(vr, nvr) }, unsafe { slice_mut(value, nvr) }) else {
-            return null_arg(comp, Call::GetInteger, "vr or value");
+            return comp.null_argument(Call::GetInteger, "vr or value");
         };
         comp.get_integer(vrs, out)
     })
@@ -367,7 +360,7 @@ pub unsafe extern "C" fn fmi2GetBoolean(c: fmi2Component, vr: *const fmi2ValueRe
     with_instance(c, Call::GetBoolean, |comp| {
         // SAFETY: `vr` and `value` point to `nvr` elements (FMI contract).
         let (Some(vrs), Some(out)) = (unsafe { slice(vr, nvr) }, unsafe { slice_mut(value, nvr) }) else {
-            return null_arg(comp, Call::GetBoolean, "vr or value");
+            return comp.null_argument(Call::GetBoolean, "vr or value");
         };
         // fmi2Boolean is an int: convert through a buffer, on the stack for up to 64 values
         // (the hot path allocates nothing).
@@ -394,7 +387,7 @@ pub unsafe extern "C" fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueRef
     with_instance(c, Call::GetString, |comp| {
         // SAFETY: `vr` and `value` point to `nvr` elements (FMI contract).
         let (Some(vrs), Some(_)) = (unsafe { slice(vr, nvr) }, unsafe { slice_mut(value, nvr) }) else {
-            return null_arg(comp, Call::GetString, "vr or value");
+            return comp.null_argument(Call::GetString, "vr or value");
         };
         comp.check_string_vrs(Call::GetString, vrs)
     })
@@ -414,7 +407,7 @@ pub unsafe extern "C" fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueRe
     with_instance(c, Call::SetInteger, |comp| {
         // SAFETY: `vr` and `value` point to `nvr` elements (FMI contract).
         let (Some(vrs), Some(vals)) = (unsafe { slice(vr, nvr) }, unsafe { slice(value, nvr) }) else {
-            return null_arg(comp, Call::SetInteger, "vr or value");
+            return comp.null_argument(Call::SetInteger, "vr or value");
         };
         comp.set_integer(vrs, vals)
     })
@@ -425,7 +418,7 @@ pub unsafe extern "C" fn fmi2SetBoolean(c: fmi2Component, vr: *const fmi2ValueRe
     with_instance(c, Call::SetBoolean, |comp| {
         // SAFETY: `vr` and `value` point to `nvr` elements (FMI contract).
         let (Some(vrs), Some(vals)) = (unsafe { slice(vr, nvr) }, unsafe { slice(value, nvr) }) else {
-            return null_arg(comp, Call::SetBoolean, "vr or value");
+            return comp.null_argument(Call::SetBoolean, "vr or value");
         };
         // As in fmi2GetBoolean: a stack buffer for up to 64 values.
         let mut stack = [false; 64];
@@ -448,7 +441,7 @@ pub unsafe extern "C" fn fmi2SetString(c: fmi2Component, vr: *const fmi2ValueRef
     with_instance(c, Call::SetString, |comp| {
         // SAFETY: `vr` and `value` point to `nvr` elements (FMI contract).
         let (Some(vrs), Some(_)) = (unsafe { slice(vr, nvr) }, unsafe { slice(value, nvr) }) else {
-            return null_arg(comp, Call::SetString, "vr or value");
+            return comp.null_argument(Call::SetString, "vr or value");
         };
         comp.check_string_vrs(Call::SetString, vrs)
     })
@@ -489,7 +482,7 @@ unsafe fn store_snapshot(slot: *mut fmi2FMUstate, guid: &'static str, bytes: Vec
 pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
     with_instance(c, Call::GetFMUstate, |comp| {
         if FMUstate.is_null() {
-            return null_arg(comp, Call::GetFMUstate, "FMUstate");
+            return comp.null_argument(Call::GetFMUstate, "FMUstate");
         }
         // SAFETY: `FMUstate` is non-null and points to the host's slot (FMI contract).
         unsafe { store_snapshot(FMUstate, comp.guid(), comp.serialize()) };
@@ -502,7 +495,7 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstat
     with_instance(c, Call::SetFMUstate, |comp| {
         // SAFETY: `FMUstate` is null or a snapshot of ours (FMI contract).
         let Some(snap) = (unsafe { snapshot(FMUstate) }) else {
-            return null_arg(comp, Call::SetFMUstate, "FMUstate (or it is not an FMU state of this library)");
+            return comp.null_argument(Call::SetFMUstate, "FMUstate (or it is not an FMU state of this library)");
         };
         comp.deserialize(&snap.bytes)
     })
@@ -531,10 +524,10 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, FMUstate: 
     with_instance(c, Call::SerializedFMUstateSize, |comp| {
         // SAFETY: `FMUstate` is null or a snapshot of ours (FMI contract).
         let Some(snap) = (unsafe { snapshot(FMUstate) }) else {
-            return null_arg(comp, Call::SerializedFMUstateSize, "FMUstate");
+            return comp.null_argument(Call::SerializedFMUstateSize, "FMUstate");
         };
         if size.is_null() {
-            return null_arg(comp, Call::SerializedFMUstateSize, "size");
+            return comp.null_argument(Call::SerializedFMUstateSize, "size");
         }
         // SAFETY: `size` is non-null and writable (FMI contract).
         unsafe { *size = snap.bytes.len() };
@@ -547,7 +540,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, FMUstate: fmi2F
     with_instance(c, Call::SerializeFMUstate, |comp| {
         // SAFETY: `FMUstate` is null or a snapshot of ours (FMI contract).
         let Some(snap) = (unsafe { snapshot(FMUstate) }) else {
-            return null_arg(comp, Call::SerializeFMUstate, "FMUstate");
+            return comp.null_argument(Call::SerializeFMUstate, "FMUstate");
         };
         if size < snap.bytes.len() {
             comp.log(Status::Error, &format!("fmi2SerializeFMUstate: buffer of {size} bytes is too small, {} needed", snap.bytes.len()));
@@ -555,7 +548,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, FMUstate: fmi2F
         }
         // SAFETY: `serializedState` points to `size` writable bytes (FMI contract).
         let Some(out) = (unsafe { slice_mut(serializedState as *mut u8, snap.bytes.len()) }) else {
-            return null_arg(comp, Call::SerializeFMUstate, "serializedState");
+            return comp.null_argument(Call::SerializeFMUstate, "serializedState");
         };
         out.copy_from_slice(&snap.bytes);
         Status::Ok
@@ -566,11 +559,11 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, FMUstate: fmi2F
 pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: fmi2Component, serializedState: *const fmi2Byte, size: usize, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
     with_instance(c, Call::DeSerializeFMUstate, |comp| {
         if FMUstate.is_null() {
-            return null_arg(comp, Call::DeSerializeFMUstate, "FMUstate");
+            return comp.null_argument(Call::DeSerializeFMUstate, "FMUstate");
         }
         // SAFETY: `serializedState` points to `size` readable bytes (FMI contract).
         let Some(bytes) = (unsafe { slice(serializedState as *const u8, size) }) else {
-            return null_arg(comp, Call::DeSerializeFMUstate, "serializedState");
+            return comp.null_argument(Call::DeSerializeFMUstate, "serializedState");
         };
         if let Err(msg) = comp.check_serialized(bytes) {
             comp.log(Status::Error, &format!("fmi2DeSerializeFMUstate: {msg}"));
@@ -677,7 +670,7 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: fmi2StatusKind, 
             Err(e) => return e,
         };
         if value.is_null() {
-            return null_arg(comp, Call::GetRealStatus, "value");
+            return comp.null_argument(Call::GetRealStatus, "value");
         }
         match comp.real_status(kind) {
             Ok(v) => {
@@ -706,7 +699,7 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, s: fmi2StatusKin
             Err(e) => return e,
         };
         if value.is_null() {
-            return null_arg(comp, Call::GetBooleanStatus, "value");
+            return comp.null_argument(Call::GetBooleanStatus, "value");
         }
         match comp.boolean_status(kind) {
             Ok(v) => {
