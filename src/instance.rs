@@ -450,8 +450,8 @@ pub struct Instance<M: Model> {
 
 /// Longest reference list that is remembered.
 const SEEN_LEN: usize = 32;
-/// How many different reference lists are remembered per call (a master sets or gets one
-/// per connection: the controller is set two per communication point).
+/// How many different reference lists are remembered per call (a master may set or get one
+/// per connection: the controller's inputs come from two).
 const SEEN_LISTS: usize = 4;
 
 /// The value references of the last fmi2SetReal / fmi2GetReal calls that passed the fast

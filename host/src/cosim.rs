@@ -319,9 +319,9 @@ impl CoSimulation {
                 self.probes.len() - 1
             }
         };
+        self.plan = None;
         let slave = &self.slaves[i];
         let probe = &mut self.probes[p];
-        self.plan = None;
         match v.ty {
             VarType::Real => {
                 let (names, mut cols) = match probe.reals.take() {

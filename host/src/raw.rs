@@ -5,7 +5,8 @@
 //! takes the function pointers from that binding once, at instantiation, and calls them
 //! directly. That is the host's fast path: a get, set or doStep costs one indirect call and a
 //! status compare, instead of the `fmi` crate's per-call symbol unwrap, status conversion and
-//! result mapping (about a third of the master's own cost per communication point). It also
+//! result mapping (288 instructions per communication point of the paper scenario, of about
+//! 640 the master spent on its own). It also
 //! turns an FMU that lacks a function into a load error, where the crate would panic at the
 //! first call.
 //!
