@@ -4,6 +4,8 @@
 //! - [`trajectory`]: the waypoint segments (§2);
 //! - [`control`]: desired roll and pitch, the sliding-mode law and the BP tuners (§3–§5);
 //! - [`sim`]: the closed loop without any FMI layer, in the sampling order of §6;
+//! - [`flight`]: the same loop on the composed plant (rotors, drag, wind, sensors) with its own
+//!   controller sample period (docs/plant-options.md);
 //! - [`metrics`]: tracking and chattering figures of a recorded run (docs/metrics.md).
 //! - [`fmath`]: sin, cos, tanh, atan, exp… from the pure-Rust `libm` crate, so that every platform
 //!   computes the same bits.
@@ -11,6 +13,7 @@
 
 pub mod control;
 pub mod dynamics;
+pub mod flight;
 pub mod fmath;
 pub mod metrics;
 pub mod sim;
