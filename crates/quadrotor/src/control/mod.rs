@@ -21,6 +21,7 @@ pub mod desired;
 pub mod frames;
 pub mod law;
 pub mod mixer;
+pub mod se3;
 pub mod tuning;
 
 pub use config::{ControllerConfig, Method, NominalParams, SmcParams, TuningParams};
