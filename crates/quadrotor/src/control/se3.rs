@@ -119,14 +119,14 @@ pub fn se3_output(n: &NominalParams, k: &Se3Gains, reference: &Reference, x: &St
     let force = -k.k_x * e_x - k.k_v * e_v + n.m_kg * (n.g * e3 + acc_d);
     let f = force.dot(&(r * e3));
     let norm = force.norm();
-    if !(norm > 1e-9 * n.m_kg * n.g) {
+    if norm.is_nan() || norm <= 1e-9 * n.m_kg * n.g {
         return Err(Se3Error::Degenerate("the desired force is zero"));
     }
     let b3d = force / norm;
     let (s_psi, c_psi) = crate::fmath::sin_cos(reference.psi[0]);
     let b1c = Vector3::new(c_psi, s_psi, 0.0);
     let cross = b3d.cross(&b1c);
-    if !(cross.norm() > 1e-9) {
+    if cross.norm().is_nan() || cross.norm() <= 1e-9 {
         return Err(Se3Error::Degenerate("the desired thrust direction is horizontal along the heading"));
     }
     let b2d = cross / cross.norm();
