@@ -265,12 +265,15 @@ fn non_positive_parameters_are_rejected() {
 fn parameters_cannot_be_set_after_initialization() {
     for info in VARIABLES.iter().filter(|v| format!("{:?}", v.causality) == "Parameter") {
         let needle = format!("variable {} ", info.name);
-        expect_rejected(
-            Phase::StepComplete,
-            info.name,
-            &["fmi2SetReal", &needle, "cannot be set in state StepComplete"],
-            |f| f.set_real(&[info.vr], &[2.5]),
-        );
+        // A value within the declared range of each type, so that only the state refuses it.
+        let (call, set): (&str, Box<dyn FnOnce(&Fmu) -> i32>) = match info.ty {
+            VarType::Real => ("fmi2SetReal", Box::new(|f| f.set_real(&[info.vr], &[2.5]))),
+            VarType::Integer => {
+                ("fmi2SetInteger", Box::new(|f| f.set_integer(&[info.vr], &[info.min.max(1.0) as i32])))
+            }
+            VarType::Boolean => ("fmi2SetBoolean", Box::new(|f| f.set_boolean(&[info.vr], &[1]))),
+        };
+        expect_rejected(Phase::StepComplete, info.name, &[call, &needle, "cannot be set in state StepComplete"], set);
     }
     // And not in Terminated either (there the state machine refuses fmi2SetReal as a whole).
     let fmu = fmu_in(Phase::StepComplete);
@@ -747,9 +750,11 @@ fn deserialize_rejects_malformed_bytes() {
         b[lay.flags] = flags;
         add(format!("flags {flags:#x}"), b, &["invalid flags"]);
     }
-    // "Configured" flag cleared in a StepComplete state.
+    // "Configured" flag cleared in a StepComplete state (and, to match, no internal values).
     let mut b = good.clone();
     b[lay.flags] &= !4;
+    b[lay.n_internal..lay.n_internal + 4].copy_from_slice(&0u32.to_le_bytes());
+    b.drain(lay.n_internal + 4..lay.end);
     add("StepComplete state without a configured model".into(), b, &["has no configured model"]);
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
         for (name, at) in
@@ -757,8 +762,7 @@ fn deserialize_rejects_malformed_bytes() {
         {
             add(format!("{name} = {bad}"), with_f64(&good, at, bad), &[name, "not finite"]);
         }
-        for (name, at, ty) in &lay.vars {
-            assert_eq!(*ty, VarType::Real);
+        for (name, at, _) in lay.vars.iter().filter(|v| v.2 == VarType::Real) {
             add(
                 format!("variable {name} = {bad}"),
                 with_f64(&good, *at, bad),

@@ -136,7 +136,9 @@ fn the_counter_counts() {
 
 #[test]
 fn plant_steps_allocate_nothing() {
-    let u = vec![1.1 * 9.8, 0.0, 0.0, 0.0];
+    // U1..U4, then the rotor speed commands w1..w4 and the wind (unused with the defaults).
+    let mut u = vec![1.1 * 9.8, 0.0, 0.0, 0.0];
+    u.extend([0.0; 7]);
     Loop::new(qp::GUID, "plant", &qp::VARIABLES, u, 1e-3).assert_no_allocation("QuadrotorPlant");
 }
 

@@ -1,61 +1,252 @@
-//! QuadrotorPlant FMU: the rigid-body model of [`quadrotor::dynamics`] behind the generated
-//! variable table of `modelDescription/QuadrotorPlant.xml`.
+//! QuadrotorPlant FMU: [`quadrotor::dynamics::plant::Vehicle`] behind the generated variable
+//! table of `modelDescription/QuadrotorPlant.xml`. With the default options the vehicle's step
+//! is the paper plant's `dynamics::advance` (docs/plant-options.md); every option is a
+//! parameter, all off by default.
+//!
+//! The vehicle owns the state. The state outputs x .. psi_dot are written after each step; their
+//! start values are the initial state. A host may set them until initialization ends, and the
+//! start time is not known when the model is configured, so the vehicle starts at the first
+//! step, from the state variables at that step's time (until then the outputs are computed from
+//! the same start).
 #![forbid(unsafe_code)]
 
-use crate::generated::quadrotor_plant::Vars;
+use crate::generated::quadrotor_plant::{vr, Vars};
 use fmi2_slave::model::{Model, ParamError};
-use quadrotor::dynamics::{self, PlantParams, State};
+use quadrotor::control::mixer::{MixerParams, Rotor};
+use quadrotor::dynamics::drag::DragParams;
+use quadrotor::dynamics::plant::{Actuation, Dynamics, Outputs, PlantInputs, PlantOptions, Vehicle};
+use quadrotor::dynamics::rotors::RotorParams;
+use quadrotor::dynamics::sensors::SensorParams;
+use quadrotor::dynamics::vehicles::{Airframe, Preset};
+use quadrotor::dynamics::wind::{DrydenForm, DrydenParams, GustParams, WindParams};
+use quadrotor::dynamics::{PlantParams, State};
 
-/// The configured plant: its parameters, fixed after initialization. The state X lives in the
-/// variables (the outputs x .. psi_dot).
+/// The configured plant.
 #[derive(Clone, Debug)]
 pub struct Plant {
-    pub params: PlantParams,
-    pub max_step_s: f64,
+    pub options: PlantOptions,
+    /// The vehicle, once started (before: the configured one, at t = 0).
+    vehicle: Vehicle,
+    /// False until the first step: the vehicle then starts afresh from the state variables.
+    started: bool,
 }
 
-/// The state variables as a [`State`].
+/// The rotor parameters' value references, in the order rotor1_x, rotor1_y, rotor1_dir, ...
+const ROTOR_VRS: [u32; 12] = [
+    vr::rotor1_x,
+    vr::rotor1_y,
+    vr::rotor1_dir,
+    vr::rotor2_x,
+    vr::rotor2_y,
+    vr::rotor2_dir,
+    vr::rotor3_x,
+    vr::rotor3_y,
+    vr::rotor3_dir,
+    vr::rotor4_x,
+    vr::rotor4_y,
+    vr::rotor4_dir,
+];
+
+/// An FMI Integer seed as the generator's u64: its 32-bit two's-complement pattern
+/// (0 ..= 2^32 − 1; −1 is 4294967295), so distinct values give distinct seeds.
+pub fn seed(v: i32) -> u64 {
+    u64::from(v as u32)
+}
+
+/// The explicit airframe of `vehicle = paper`: m, l, Ix, Iy, Iz, g, d, the rotor model and the
+/// drag coefficients.
+fn explicit_airframe(v: &Vars) -> Result<Airframe, ParamError> {
+    let dirs = [
+        (v.rotor1_dir, vr::rotor1_dir),
+        (v.rotor2_dir, vr::rotor2_dir),
+        (v.rotor3_dir, vr::rotor3_dir),
+        (v.rotor4_dir, vr::rotor4_dir),
+    ];
+    for (dir, at) in dirs {
+        if dir == 0 {
+            return Err(ParamError::new(
+                &[at],
+                "a rotor spins one way: +1 counter-clockwise seen from above, -1 clockwise",
+            ));
+        }
+    }
+    if v.w_min > v.w_max {
+        return Err(ParamError::new(&[vr::w_min, vr::w_max], "w_min must not exceed w_max"));
+    }
+    let rotor = |x_m, y_m, dir: i32| Rotor { x_m, y_m, dir: f64::from(dir) };
+    let geometry = MixerParams {
+        rotors: [
+            rotor(v.rotor1_x, v.rotor1_y, v.rotor1_dir),
+            rotor(v.rotor2_x, v.rotor2_y, v.rotor2_dir),
+            rotor(v.rotor3_x, v.rotor3_y, v.rotor3_dir),
+            rotor(v.rotor4_x, v.rotor4_y, v.rotor4_dir),
+        ],
+        k_thrust: v.k_thrust,
+        k_torque: v.k_torque,
+        // Not used by the plant; as the presets set them.
+        thrust_min_n: v.k_thrust * v.w_min * v.w_min,
+        thrust_max_n: v.k_thrust * v.w_max * v.w_max,
+    };
+    Ok(Airframe {
+        plant: PlantParams { m_kg: v.m, l_m: v.l, ix: v.Ix, iy: v.Iy, iz: v.Iz, g: v.g, d: v.d },
+        rotors: RotorParams { geometry, tau_motor_s: v.tau_motor, w_min: v.w_min, w_max: v.w_max },
+        drag: DragParams {
+            linear: [v.drag_lin_x, v.drag_lin_y, v.drag_lin_z],
+            quadratic: [v.drag_quad_x, v.drag_quad_y, v.drag_quad_z],
+            angular: [v.drag_ang_x, v.drag_ang_y, v.drag_ang_z],
+        },
+    })
+}
+
+/// The plant options described by the parameter values (docs/plant-options.md section 11).
+/// The Enumerations are within their items (checked when set).
+pub fn options(v: &Vars) -> Result<PlantOptions, ParamError> {
+    let mut airframe = explicit_airframe(v)?;
+    let preset = Preset::from_i32(v.vehicle).unwrap_or(Preset::PaperTable1);
+    if preset != Preset::PaperTable1 {
+        airframe = Airframe { plant: PlantParams { g: v.g, ..preset.airframe().plant }, ..preset.airframe() };
+    }
+    let b = [
+        v.bias_x,
+        v.bias_y,
+        v.bias_z,
+        v.bias_phi,
+        v.bias_theta,
+        v.bias_psi,
+        v.bias_x_dot,
+        v.bias_y_dot,
+        v.bias_z_dot,
+        v.bias_phi_dot,
+        v.bias_theta_dot,
+        v.bias_psi_dot,
+        v.bias_p,
+        v.bias_q,
+        v.bias_r,
+    ];
+    Ok(PlantOptions {
+        dynamics: Dynamics::from_i32(v.dynamics).unwrap_or(Dynamics::Paper),
+        actuation: Actuation::from_i32(v.actuation).unwrap_or(Actuation::Direct),
+        airframe,
+        wind: WindParams {
+            mean: [v.wind_mean_x, v.wind_mean_y, v.wind_mean_z],
+            gust: GustParams {
+                start_s: v.gust_start,
+                duration_s: v.gust_duration,
+                amplitude: [v.gust_amp_x, v.gust_amp_y, v.gust_amp_z],
+            },
+            turbulence: DrydenParams {
+                sigma: [v.turb_sigma_u, v.turb_sigma_v, v.turb_sigma_w],
+                length_m: [v.turb_length_u, v.turb_length_v, v.turb_length_w],
+                airspeed_m_s: v.turb_airspeed,
+                sample_s: v.turb_sample,
+                seed: seed(v.turb_seed),
+                form: DrydenForm::from_i32(v.turb_form).unwrap_or(DrydenForm::MilF8785c),
+            },
+        },
+        sensors: SensorParams {
+            sigma_pos: v.noise_pos,
+            sigma_angle: v.noise_angle,
+            sigma_vel: v.noise_vel,
+            sigma_rate: v.noise_rate,
+            bias: b,
+            // Within 0..=100 (its declared range).
+            delay: usize::try_from(v.sensor_delay).unwrap_or(0),
+            seed: seed(v.sensor_seed),
+        },
+        ground: v.ground,
+        max_step_s: v.max_step,
+        initial_rotor_speeds: None,
+    })
+}
+
+/// The state variables (the outputs x .. psi_dot) as a [`State`].
 fn state(v: &Vars) -> State {
-    State::from_column_slice(&[
-        v.x,
-        v.y,
-        v.z,
-        v.phi,
-        v.theta,
-        v.psi,
-        v.x_dot,
-        v.y_dot,
-        v.z_dot,
-        v.phi_dot,
-        v.theta_dot,
-        v.psi_dot,
-    ])
+    State::from(v.state().to_array())
 }
 
-fn set_state(v: &mut Vars, s: &State) {
-    [v.x, v.y, v.z, v.phi, v.theta, v.psi, v.x_dot, v.y_dot, v.z_dot, v.phi_dot, v.theta_dot, v.psi_dot] =
-        [s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7], s[8], s[9], s[10], s[11]];
+/// A vehicle with `opts` starting at `t_s` from the state variables. The only rule the
+/// declared ranges and [`options`] leave to it: the rotors must be able to hover.
+fn start(opts: PlantOptions, v: &Vars, t_s: f64) -> Result<Vehicle, ParamError> {
+    Vehicle::new(opts, &state(v), t_s).map_err(|e| {
+        let mut vrs = vec![vr::vehicle, vr::actuation];
+        if Preset::from_i32(v.vehicle) == Some(Preset::PaperTable1) {
+            vrs.extend(ROTOR_VRS);
+        }
+        ParamError::new(&vrs, e)
+    })
 }
 
 impl Model for Plant {
     type Vars = Vars;
 
-    /// Every parameter's range is declared in the XML (m > 0, ...); no rule relates them.
+    /// Each parameter's own range is declared in the XML; the rules here are the rotor spins
+    /// (±1), w_min ≤ w_max, and a rotor geometry that can hover (actuation = rotors).
     fn configure(v: &Vars) -> Result<Self, ParamError> {
-        Ok(Plant {
-            params: PlantParams { m_kg: v.m, l_m: v.l, ix: v.Ix, iy: v.Iy, iz: v.Iz, g: v.g, d: v.d },
-            max_step_s: v.max_step,
-        })
+        let options = options(v)?;
+        Ok(Plant { options, vehicle: start(options, v, 0.0)?, started: false })
     }
 
-    /// RK4 over the step with U1..U4 held (docs/equations.md §1).
-    fn do_step(&mut self, v: &mut Vars, t_s: f64, h_s: f64) -> Result<(), String> {
-        let mut x = state(v);
-        let u = [v.U1, v.U2, v.U3, v.U4];
-        dynamics::advance(&self.params, &mut x, &u, t_s, h_s, self.max_step_s).map_err(|e| e.to_string())?;
-        set_state(v, &x);
+    /// The outputs beside the state: body rates, quaternion, rotor speeds, internal wind and
+    /// the measurements.
+    fn compute_outputs(&self, v: &mut Vars, t_s: f64) -> Result<(), String> {
+        let o = if self.started {
+            self.vehicle.outputs()
+        } else {
+            start(self.options, v, t_s).map_err(|e| e.describe(v))?.outputs()
+        };
+        set_outputs(v, &o);
         Ok(())
     }
+
+    /// One step of the vehicle with the inputs held (docs/plant-options.md section 9).
+    fn do_step(&mut self, v: &mut Vars, t_s: f64, h_s: f64) -> Result<(), String> {
+        if !self.started {
+            self.vehicle = start(self.options, v, t_s).map_err(|e| e.describe(v))?;
+            self.started = true;
+        }
+        let inputs = PlantInputs {
+            u: [v.U1, v.U2, v.U3, v.U4],
+            w_cmd: [v.w1, v.w2, v.w3, v.w4],
+            wind: [v.wind_x, v.wind_y, v.wind_z],
+        };
+        self.vehicle.step(t_s, h_s, &inputs).map_err(|e| e.to_string())?;
+        v.state_mut().as_array_mut().copy_from_slice(self.vehicle.state12().as_slice());
+        Ok(())
+    }
+
+    /// The start flag, then the vehicle's state ([`Vehicle::save`]: generators and delay line
+    /// included).
+    const N_INTERNAL: usize = 1 + Vehicle::N_SAVE_F64;
+
+    fn save(&self, out: &mut Vec<f64>) {
+        out.push(if self.started { 1.0 } else { 0.0 });
+        self.vehicle.save(out);
+    }
+
+    fn load(&mut self, values: &[f64]) -> Result<(), String> {
+        let Some((&flag, rest)) = values.split_first() else {
+            return Err("plant state: no values".into());
+        };
+        if flag != 0.0 && flag != 1.0 {
+            return Err(format!("plant state: start flag {flag} is neither 0 nor 1"));
+        }
+        self.vehicle.load(rest)?;
+        self.started = flag == 1.0;
+        Ok(())
+    }
+}
+
+/// The calculated outputs of `o` (the state outputs are written by the step).
+fn set_outputs(v: &mut Vars, o: &Outputs) {
+    [v.p, v.q, v.r] = o.pqr;
+    [v.q0, v.q1, v.q2, v.q3] = o.quat;
+    [v.rotor1_speed, v.rotor2_speed, v.rotor3_speed, v.rotor4_speed] = o.rotor_speeds;
+    [v.wind_model_x, v.wind_model_y, v.wind_model_z] = o.wind;
+    let m = &o.measured;
+    [v.meas_x, v.meas_y, v.meas_z, v.meas_phi, v.meas_theta, v.meas_psi] = [m[0], m[1], m[2], m[3], m[4], m[5]];
+    [v.meas_x_dot, v.meas_y_dot, v.meas_z_dot] = [m[6], m[7], m[8]];
+    [v.meas_phi_dot, v.meas_theta_dot, v.meas_psi_dot, v.meas_p, v.meas_q, v.meas_r] =
+        [m[9], m[10], m[11], m[12], m[13], m[14]];
 }
 
 /// Equations for the FMU's documentation page.
@@ -76,4 +267,15 @@ ceil(h/max_step) equal sub-steps. Time is kept as start + n&middot;h. A non-fini
 |x|, |y| or |z| above 10<sup>4</sup> m, ends the step with fmi2Error and a log message naming the
 component; the state before the step is kept (readable with fmi2GetReal, restorable with
 fmi2SetFMUstate or fmi2Reset).</p>
+<p>Options, all off by default (the defaults are the model above, bit for bit):
+<code>dynamics</code> = 2 rigid_body (Newton&ndash;Euler with body rates and a quaternion);
+<code>actuation</code> = 2 rotors (inputs w1..w4, rotor speed commands, through a first-order motor
+lag and the rotor geometry); <code>vehicle</code> = 2 px4_sih_1kg or 3 crazyflie2 (the preset's
+airframe replaces m, l, Ix, Iy, Iz, d, the rotor parameters and the drag coefficients; g and
+max_step stay the parameters'); drag against the air-relative velocity; wind from the inputs
+wind_x, wind_y, wind_z plus a mean wind, a 1&minus;cosine gust and Dryden turbulence; measured
+outputs meas_* with noise, bias and delay; a floor at z = 0 (<code>ground</code>). Seeds are FMI
+Integers, used as the unsigned 64-bit value of their 32-bit pattern. The outputs p, q, r (body
+rates), q0..q3 (attitude quaternion), rotor1_speed..rotor4_speed and wind_model_x..z are computed
+from the vehicle's state. Equations: docs/plant-options.md.</p>
 "#;
