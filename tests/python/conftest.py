@@ -64,11 +64,12 @@ def plant_unzipdir(plant_fmu, tmp_path_factory) -> str:
 
 @pytest.fixture(scope="session")
 def plant_params(plant_md) -> dict[str, float]:
-    """The plant's parameter start values, from its modelDescription."""
+    """The plant's numeric parameter start values (Real, Integer, Enumeration), from its
+    modelDescription."""
     return {
         v.name: float(v.start)
         for v in plant_md.modelVariables
-        if v.causality == "parameter"
+        if v.causality == "parameter" and v.type != "Boolean"
     }
 
 

@@ -80,15 +80,16 @@ def test_archive_layout(any_fmu):
 
 
 def test_plant_interface(plant_md):
-    """The plant's public interface: 12 state outputs, 4 inputs, fixed parameters."""
+    """The plant's public interface: 12 state outputs first, inputs U1..U4 first, fixed
+    parameters; then the options of docs/plant-options.md (test_plant_options.py)."""
     by_causality: dict[str, list[str]] = {}
     for v in plant_md.modelVariables:
-        assert v.type == "Real"
+        assert v.type == "Real" or v.causality == "parameter", v.name
         by_causality.setdefault(v.causality, []).append(v.name)
-    assert by_causality["output"] == [
+    assert by_causality["output"][:12] == [
         "x", "y", "z", "phi", "theta", "psi", "x_dot", "y_dot", "z_dot", "phi_dot", "theta_dot", "psi_dot",
     ]
-    assert by_causality["input"] == ["U1", "U2", "U3", "U4"]
+    assert by_causality["input"] == ["U1", "U2", "U3", "U4", "w1", "w2", "w3", "w4", "wind_x", "wind_y", "wind_z"]
     assert {"m", "l", "Ix", "Iy", "Iz", "g", "d", "max_step"} <= set(by_causality["parameter"])
     cs = plant_md.coSimulation
     assert cs.canGetAndSetFMUstate and cs.canSerializeFMUstate
