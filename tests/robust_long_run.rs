@@ -20,6 +20,8 @@ fn one_hour_at_1_ms_keeps_exact_time_and_stays_finite() {
     let u = [vr_of(kind, "U1"), vr_of(kind, "U2"), vr_of(kind, "U3"), vr_of(kind, "U4")];
     assert_eq!(fmu.set_real(&u, &[m * g, 0.0, 0.0, 0.0]), OK);
     let outputs = real_outputs(kind);
+    let mut states = outputs[..12].to_vec();
+    states.extend(["p", "q", "r"].map(|n| vr_of(kind, n)));
     let h = 1e-3;
     let n: u64 = 3_600_000;
     let started = Instant::now();
@@ -36,7 +38,11 @@ fn one_hour_at_1_ms_keeps_exact_time_and_stays_finite() {
             assert_eq!(now.to_bits(), ((k + 1) as f64 * h).to_bits(), "after {} steps", k + 1);
             let (s, x) = fmu.get_real(&outputs);
             assert_eq!(s, OK);
-            assert!(x.iter().all(|v| v.is_finite() && v.abs() < 1e-3), "after {} steps: {x:?}", k + 1);
+            assert!(x.iter().all(|v| v.is_finite()), "after {} steps: {x:?}", k + 1);
+            // At hover: the 12 states (the first outputs) and the body rates stay near 0.
+            let (s, x) = fmu.get_real(&states);
+            assert_eq!(s, OK);
+            assert!(x.iter().all(|v| v.abs() < 1e-3), "after {} steps: {x:?}", k + 1);
         }
     }
     let elapsed = started.elapsed();

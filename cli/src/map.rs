@@ -396,6 +396,15 @@ impl Map {
                     sys.ignored.push(v.name.clone());
                     continue;
                 }
+                // Our QuadrotorPlant's option inputs (rotor commands, wind): at their start
+                // value unless the map connects them.
+                if inst == "plant"
+                    && fmus.get(inst).model_name() == "QuadrotorPlant"
+                    && crate::paper::PLANT_OPTION_INPUTS.contains(&v.name.as_str())
+                {
+                    sys.defaults.push((inst.into(), v.name.clone()));
+                    continue;
+                }
                 open.push(v.name.clone());
             }
             if !open.is_empty() {

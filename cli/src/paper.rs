@@ -83,6 +83,10 @@ impl PlantCase {
 /// The measured state, in [`Recording::state`] order.
 pub const STATES: [&str; 12] =
     ["x", "y", "z", "phi", "theta", "psi", "x_dot", "y_dot", "z_dot", "phi_dot", "theta_dot", "psi_dot"];
+/// QuadrotorPlant's inputs that only its options read (docs/plant-options.md §12): the rotor
+/// speed commands (actuation = rotors) and the host's wind (which acts through drag). With the
+/// default options they are not read, so they may stay at their start value 0.
+pub const PLANT_OPTION_INPUTS: [&str; 7] = ["w1", "w2", "w3", "w4", "wind_x", "wind_y", "wind_z"];
 /// The controller outputs the report records: U1..U4 then the [`Recording`] internals.
 pub const CONTROLLER_OUT: [&str; 16] = [
     "U1",
@@ -127,11 +131,13 @@ pub fn run_case(
     sim.connect("controller", "plant", &["U1", "U2", "U3", "U4"])?;
     for inst in ["controller", "plant"] {
         // The controller's body rates p q r are read only with rate_input = body_rates; the
-        // paper's plant reports Euler-angle rates.
+        // paper's plant reports Euler-angle rates. The plant's option inputs are not read with
+        // its default options.
         let open: Vec<String> = sim
             .unconnected_inputs(inst)?
             .into_iter()
             .filter(|n| !(inst == "controller" && ["p", "q", "r"].contains(&n.as_str())))
+            .filter(|n| !(inst == "plant" && PLANT_OPTION_INPUTS.contains(&n.as_str())))
             .collect();
         if !open.is_empty() {
             return Err(HostError::Config(format!("{inst} inputs left unconnected: {open:?}")));

@@ -37,7 +37,8 @@ fn cosim(method: i32, plant_params: &[(&str, f64)], t_end: f64) -> (CoSimulation
     // Every input the paper loop uses is connected; the body rates p q r are read only with
     // the controller's rate_input = body_rates.
     assert_eq!(sim.unconnected_inputs("controller").unwrap(), ["p", "q", "r"]);
-    assert!(sim.unconnected_inputs("plant").unwrap().is_empty());
+    // The plant's option inputs (rotor commands, wind) are not read with its default options.
+    assert_eq!(sim.unconnected_inputs("plant").unwrap(), ["w1", "w2", "w3", "w4", "wind_x", "wind_y", "wind_z"]);
     assert_eq!(
         sim.schedule().unwrap(),
         vec![

@@ -18,7 +18,7 @@ use quadrotor::dynamics::plant::{Actuation, Dynamics, Outputs, PlantInputs, Plan
 use quadrotor::dynamics::rotors::RotorParams;
 use quadrotor::dynamics::sensors::SensorParams;
 use quadrotor::dynamics::vehicles::{Airframe, Preset};
-use quadrotor::dynamics::wind::{DrydenForm, DrydenParams, GustParams, WindParams};
+use quadrotor::dynamics::wind::{DrydenForm, DrydenParams, GustParams, Wind, WindParams};
 use quadrotor::dynamics::{PlantParams, State};
 
 /// The configured plant.
@@ -176,6 +176,37 @@ fn start(opts: PlantOptions, v: &Vars, t_s: f64) -> Result<Vehicle, ParamError> 
     })
 }
 
+/// Refuse parameter values whose start is not finite (e.g. turb_sigma_u = 1e308 overflows the
+/// turbulence filter): every saved value and output must be, or a failed step could not be
+/// rolled back to it. Names the wind or the sensor parameters, whichever part overflows.
+fn check_finite_start(vehicle: &Vehicle) -> Result<(), ParamError> {
+    let mut saved = Vec::with_capacity(Vehicle::N_SAVE_F64);
+    vehicle.save(&mut saved);
+    let o = vehicle.outputs();
+    let finite = |x: &[f64]| x.iter().all(|v| v.is_finite());
+    // Vehicle::save: time, body, motors, Euler angles (21), the wind's, then the sensors'.
+    let (wind, sensors) = saved[21..].split_at(Wind::N_SAVE_F64);
+    if !finite(wind) || !finite(&o.wind) {
+        let vrs = [
+            vr::wind_mean_x,
+            vr::wind_mean_y,
+            vr::wind_mean_z,
+            vr::gust_amp_x,
+            vr::gust_amp_y,
+            vr::gust_amp_z,
+            vr::turb_sigma_u,
+            vr::turb_sigma_v,
+            vr::turb_sigma_w,
+        ];
+        return Err(ParamError::new(&vrs, "the wind model would not be finite"));
+    }
+    if !finite(sensors) || !finite(&o.measured) {
+        let vrs = [vr::noise_pos, vr::noise_angle, vr::noise_vel, vr::noise_rate];
+        return Err(ParamError::new(&vrs, "the sensor model would not be finite (noise or bias too large)"));
+    }
+    Ok(())
+}
+
 impl Model for Plant {
     type Vars = Vars;
 
@@ -183,7 +214,9 @@ impl Model for Plant {
     /// (±1), w_min ≤ w_max, and a rotor geometry that can hover (actuation = rotors).
     fn configure(v: &Vars) -> Result<Self, ParamError> {
         let options = options(v)?;
-        Ok(Plant { options, vehicle: start(options, v, 0.0)?, started: false })
+        let vehicle = start(options, v, 0.0)?;
+        check_finite_start(&vehicle)?;
+        Ok(Plant { options, vehicle, started: false })
     }
 
     /// The outputs beside the state: body rates, quaternion, rotor speeds, internal wind and

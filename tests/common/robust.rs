@@ -309,7 +309,9 @@ impl ClosedLoop {
             kd.variables.iter().filter(|v| pred(v)).map(|v| v.name).collect()
         };
         let traj_names = names(tk, &|v| v.causality == Causality::Output);
-        let plant_names = names(pk, &|v| v.causality == Causality::Output);
+        // The plant's 12 state outputs, the controller's measured-state inputs (the plant's
+        // other outputs, body rates, quaternion, measurements, ..., are not wired).
+        let plant_names = &names(pk, &|v| v.causality == Causality::Output)[..12];
         let u_names = ["U1", "U2", "U3", "U4"];
         Ok(ClosedLoop {
             traj_out: traj_names.iter().map(|n| vr_of(tk, n)).collect(),
