@@ -5,7 +5,8 @@
 //! - `paper [options]`: the paper scenario through the packaged FMUs, with the report;
 //! - `fly --plant PATH.fmu --map MAP.toml [options]`: our trajectory and controller against a
 //!   plant FMU someone else wrote, with the same report;
-//! - `ssp --plant PATH.fmu --map MAP.toml --out system.ssp`: that system as an SSP package.
+//! - `ssp --plant PATH.fmu --map MAP.toml --out system.ssp`: that system as an SSP package;
+//! - `study [options]`: the three methods over the flight-condition matrix of issue 14.
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -56,6 +57,41 @@ enum Command {
     /// Write the system of `fly` (trajectory, controller, your plant, the map's connections and
     /// parameters) as an SSP 1.0 package for libcosim, fmpy.ssp and other SSP hosts.
     Ssp(SspArgs),
+    /// The three methods over a matrix of flight conditions (sample period, delay, motor lag,
+    /// noise, drag, wind, inertia, mass, all combined), several seeds each: study.csv,
+    /// summary.csv, summary.md (with a verdict on each of the paper's claims per condition) and
+    /// SVG figures (docs/metrics.md, "Study").
+    Study(StudyArgs),
+}
+
+#[derive(Args, Debug)]
+struct StudyArgs {
+    /// Output folder: new, empty, or a previous study's (any other folder is refused).
+    #[arg(long, value_name = "DIR", default_value = "results/study")]
+    out: PathBuf,
+    /// Seeds per (condition, method): seed indices 0..N.
+    #[arg(long, value_name = "N", default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    seeds: u32,
+    /// Flight duration [s].
+    #[arg(long, value_name = "S", default_value_t = 60.0, value_parser = positive)]
+    duration: f64,
+    /// Comma-separated condition names, or all.
+    #[arg(long, value_name = "LIST", value_delimiter = ',', default_value = "all")]
+    conditions: Vec<String>,
+    /// Worker threads.
+    #[arg(long, value_name = "N", default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=256))]
+    jobs: u32,
+    /// Who flies: `domain`, the plain Rust loop (quadrotor::flight), or `fmu`, the closed-loop FMU
+    /// through the importer.
+    #[arg(long, value_name = "fmu|domain", default_value = "domain")]
+    runner: String,
+    /// QuadrotorClosedLoop.fmu for `--runner fmu` (only read) [default: target/fmu, packaged
+    /// when stale].
+    #[arg(long, value_name = "PATH")]
+    fmu: Option<PathBuf>,
+    /// No progress on stderr.
+    #[arg(long, short)]
+    quiet: bool,
 }
 
 #[derive(Args, Debug)]
@@ -140,6 +176,7 @@ fn main() -> ExitCode {
         Command::Paper(args) => paper(args),
         Command::Fly(args) => fly(args),
         Command::Ssp(args) => ssp(args),
+        Command::Study(args) => study(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -387,6 +424,48 @@ fn paper(args: PaperArgs) -> Result<(), String> {
         println!("figures {}", figs.join(" "));
     }
     println!("\n{md}");
+    println!("wrote {}", out.display());
+    Ok(())
+}
+
+/// `study`: the condition matrix.
+fn study(args: StudyArgs) -> Result<(), String> {
+    use quadrotor_fmu_cli::study::{self, runner};
+    let StudyArgs { out, seeds, duration, conditions, jobs, runner: who, fmu, quiet } = args;
+    let opts = study::StudyOptions {
+        conditions: study::conditions::select(&conditions)?,
+        seeds,
+        duration_s: duration,
+        jobs: jobs as usize,
+        progress: !quiet,
+    };
+    study::check_out(&out)?;
+    let runner: Box<dyn runner::Runner> = match who.as_str() {
+        "domain" => Box::new(runner::DomainRunner),
+        "fmu" => {
+            let fmu = match fmu {
+                Some(p) if p.is_file() => p,
+                Some(p) => return Err(format!("--fmu {}: no such file", p.display())),
+                None => {
+                    let dir = PathBuf::from(DEFAULT_FMU_DIR);
+                    ensure_packaged(&dir)?;
+                    dir.join("QuadrotorClosedLoop.fmu")
+                }
+            };
+            Box::new(runner::FmuRunner { fmu })
+        }
+        other => return Err(format!("--runner {other}: use fmu or domain")),
+    };
+    let started = std::time::Instant::now();
+    let rows = study::run_study(&opts, runner.as_ref())?;
+    let summary = study::write_outputs(&out, &opts, &rows, &runner.name())?;
+    let diverged = summary.iter().map(|r| r.diverged).sum::<usize>();
+    println!(
+        "{} runs ({diverged} diverged) in {:.1} s by the {}",
+        rows.len(),
+        started.elapsed().as_secs_f64(),
+        runner.name()
+    );
     println!("wrote {}", out.display());
     Ok(())
 }

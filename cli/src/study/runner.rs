@@ -1,0 +1,240 @@
+//! Who flies a study run: the closed-loop FMU through the importer ([`FmuRunner`]), or the
+//! plain Rust loop ([`DomainRunner`], `quadrotor::flight`), behind one interface.
+//!
+//! Both visit the samples k = 0..=round(t_end/T) of the loop of `quadrotor::flight` (the
+//! closed-loop FMU is built on it) and feed each to a [`MetricsAcc`]: the true position error
+//! p_d − p, U1 and whether the mixer saturated. A run stops at divergence (the error bound, or
+//! a step the loop refuses).
+#![forbid(unsafe_code)]
+
+use std::path::PathBuf;
+
+use quadrotor::control::{ControllerConfig, Method};
+use quadrotor::dynamics::plant::{Actuation, Dynamics};
+use quadrotor::dynamics::wind::DrydenForm;
+use quadrotor::dynamics::State;
+use quadrotor::flight::{Flight, FlightConfig};
+use quadrotor::trajectory::Trajectory;
+use quadrotor_fmu_host::{FmuSlave, VarType};
+
+use super::metrics::{MetricsAcc, RunMetrics};
+
+/// Flies one study run.
+pub trait Runner: Sync {
+    /// A short name for the report ("closed-loop FMU", "plain Rust loop").
+    fn name(&self) -> String;
+    /// Fly `cfg` for 0 ≤ t ≤ t_end_s; set-up errors are `Err`, divergence is in the metrics.
+    fn run(&self, cfg: &FlightConfig, t_end_s: f64) -> Result<RunMetrics, String>;
+}
+
+/// Number of samples k = 0..n−1 of a run, as `quadrotor::flight::fly` counts them.
+pub fn n_samples(cfg: &FlightConfig, t_end_s: f64) -> u64 {
+    (t_end_s / cfg.period_s).round() as u64 + 1
+}
+
+/// The plain Rust loop, `quadrotor::flight::Flight`.
+pub struct DomainRunner;
+
+impl Runner for DomainRunner {
+    fn name(&self) -> String {
+        "plain Rust loop (quadrotor::flight)".into()
+    }
+
+    fn run(&self, cfg: &FlightConfig, t_end_s: f64) -> Result<RunMetrics, String> {
+        let n = n_samples(cfg, t_end_s);
+        let mut flight = Flight::new(cfg.clone(), 0.0).map_err(|e| e.to_string())?;
+        let mut acc = MetricsAcc::new(cfg.period_s, cfg.plant.actuation == Actuation::Rotors);
+        for k in 0..n {
+            let s = match flight.sample() {
+                Ok(s) => s,
+                Err(e) => {
+                    acc.refused(k, &e.to_string());
+                    break;
+                }
+            };
+            let (p, r) = (&s.state, &s.reference);
+            let e = [r.x[0] - p[0], r.y[0] - p[1], r.z[0] - p[2]];
+            if !acc.push(k, e, s.output.u[0], s.rotors_saturated) || k + 1 == n {
+                break;
+            }
+            if let Err(e) = flight.advance(&s, [0.0; 3]) {
+                acc.refused(k, &e.to_string());
+                break;
+            }
+        }
+        Ok(acc.finish())
+    }
+}
+
+/// One FMU parameter setting.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ParamValue {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+}
+
+/// The QuadrotorClosedLoop parameter settings that make the FMU fly `cfg`: method, control
+/// period, the true vehicle (dynamics, actuation, airframe, rotors, drag, wind, sensors, floor,
+/// sub-step) and the controller's nominal model. The study changes nothing else, so anything
+/// else must be at the FMU's default (Table 2 gains, tuning, Table 3, start at rest): a
+/// config that departs there is refused rather than flown wrongly.
+pub fn fmu_parameters(cfg: &FlightConfig) -> Result<Vec<(String, ParamValue)>, String> {
+    let d = ControllerConfig::paper(cfg.controller.method);
+    let c = &cfg.controller;
+    if c.smc != d.smc || c.tuning != d.tuning || c.thrust_floor != d.thrust_floor {
+        return Err("the study's FMU runner sets only the method and nominal model of the controller".into());
+    }
+    if cfg.trajectory != Trajectory::table3() || cfg.x0 != State::zeros() {
+        return Err("the study's FMU runner flies Table 3 from rest only".into());
+    }
+    let p = &cfg.plant;
+    if p.sensors.bias.iter().any(|b| *b != 0.0) || p.initial_rotor_speeds.is_some() {
+        return Err("the study's FMU runner sets no sensor bias or initial rotor speeds".into());
+    }
+    let mut v: Vec<(String, ParamValue)> = Vec::new();
+    let mut real = |n: &str, x: f64| v.push((n.to_string(), ParamValue::Real(x)));
+    real("control_period", cfg.period_s);
+    real("max_step", p.max_step_s);
+    let a = &p.airframe.plant;
+    for (n, x) in [("m", a.m_kg), ("l", a.l_m), ("Ix", a.ix), ("Iy", a.iy), ("Iz", a.iz), ("g", a.g), ("d", a.d)] {
+        real(n, x);
+    }
+    let nm = &c.nominal;
+    for (n, x) in [
+        ("ctrl_m", nm.m_kg),
+        ("ctrl_l", nm.l_m),
+        ("ctrl_Ix", nm.ix),
+        ("ctrl_Iy", nm.iy),
+        ("ctrl_Iz", nm.iz),
+        ("ctrl_g", nm.g),
+        ("ctrl_d", nm.d),
+    ] {
+        real(n, x);
+    }
+    let r = &p.airframe.rotors;
+    for (i, rot) in r.geometry.rotors.iter().enumerate() {
+        real(&format!("rotor{}_x", i + 1), rot.x_m);
+        real(&format!("rotor{}_y", i + 1), rot.y_m);
+        real(&format!("rotor{}_dir", i + 1), rot.dir);
+    }
+    for (n, x) in [
+        ("k_thrust", r.geometry.k_thrust),
+        ("k_torque", r.geometry.k_torque),
+        ("tau_motor", r.tau_motor_s),
+        ("w_min", r.w_min),
+        ("w_max", r.w_max),
+    ] {
+        real(n, x);
+    }
+    let dr = &p.airframe.drag;
+    for (i, ax) in ["x", "y", "z"].iter().enumerate() {
+        real(&format!("drag_lin_{ax}"), dr.linear[i]);
+        real(&format!("drag_quad_{ax}"), dr.quadratic[i]);
+        real(&format!("drag_ang_{ax}"), dr.angular[i]);
+        real(&format!("wind_mean_{ax}"), p.wind.mean[i]);
+        real(&format!("gust_amp_{ax}"), p.wind.gust.amplitude[i]);
+    }
+    real("gust_start", p.wind.gust.start_s);
+    real("gust_duration", p.wind.gust.duration_s);
+    let tu = &p.wind.turbulence;
+    for (i, ax) in ["u", "v", "w"].iter().enumerate() {
+        real(&format!("turb_sigma_{ax}"), tu.sigma[i]);
+        real(&format!("turb_length_{ax}"), tu.length_m[i]);
+    }
+    real("turb_airspeed", tu.airspeed_m_s);
+    real("turb_sample", tu.sample_s);
+    let s = &p.sensors;
+    for (n, x) in [
+        ("noise_pos", s.sigma_pos),
+        ("noise_angle", s.sigma_angle),
+        ("noise_vel", s.sigma_vel),
+        ("noise_rate", s.sigma_rate),
+    ] {
+        real(n, x);
+    }
+    let int = |x: u64, what: &str| i32::try_from(x).map_err(|_| format!("{what} = {x} does not fit an FMI Integer"));
+    let ints = [
+        ("method", c.method.as_i32()),
+        ("dynamics", if p.dynamics == Dynamics::Paper { 1 } else { 2 }),
+        ("actuation", if p.actuation == Actuation::Direct { 1 } else { 2 }),
+        ("vehicle", 1),
+        ("turb_form", if tu.form == DrydenForm::MilF8785c { 1 } else { 2 }),
+        ("turb_seed", int(tu.seed, "turb_seed")?),
+        ("sensor_delay", int(s.delay as u64, "sensor_delay")?),
+        ("sensor_seed", int(s.seed, "sensor_seed")?),
+    ];
+    // `vehicle` first: it selects the preset the explicit airframe values then override.
+    let mut out: Vec<(String, ParamValue)> = vec![("vehicle".into(), ParamValue::Integer(1))];
+    out.extend(ints.iter().filter(|(n, _)| *n != "vehicle").map(|(n, x)| (n.to_string(), ParamValue::Integer(*x))));
+    out.push(("ground".into(), ParamValue::Boolean(p.ground)));
+    out.extend(v);
+    Ok(out)
+}
+
+/// The QuadrotorClosedLoop FMU through the importer: one instance per run, parameters set by
+/// name ([`fmu_parameters`]), a communication step of one control period, outputs read at
+/// every communication point.
+pub struct FmuRunner {
+    /// QuadrotorClosedLoop.fmu
+    pub fmu: PathBuf,
+}
+
+/// Outputs read at each communication point.
+const OUTPUTS: [&str; 7] = ["x", "y", "z", "x_d", "y_d", "z_d", "U1"];
+
+impl Runner for FmuRunner {
+    fn name(&self) -> String {
+        format!("closed-loop FMU {}", self.fmu.display())
+    }
+
+    fn run(&self, cfg: &FlightConfig, t_end_s: f64) -> Result<RunMetrics, String> {
+        let params = fmu_parameters(cfg)?;
+        let name = format!("study_{}", std::process::id());
+        let mut s = FmuSlave::load(&self.fmu, &name).map_err(|e| e.to_string())?;
+        for (n, v) in &params {
+            let ty = s.variable(n).map_err(|e| e.to_string())?.ty;
+            let r = match (ty, v) {
+                (VarType::Real, ParamValue::Real(x)) => s.set_real(n, *x),
+                (VarType::Real, ParamValue::Integer(i)) => s.set_real(n, f64::from(*i)),
+                (VarType::Integer | VarType::Enumeration, ParamValue::Integer(i)) => s.set_integer(n, *i),
+                (VarType::Integer | VarType::Enumeration, ParamValue::Boolean(b)) => s.set_integer(n, i32::from(*b)),
+                (VarType::Boolean, ParamValue::Boolean(b)) => s.set_boolean(n, *b),
+                (VarType::Boolean, ParamValue::Integer(i)) => s.set_boolean(n, *i != 0),
+                (ty, v) => return Err(format!("parameter {n}: cannot set {v:?} on a {ty:?} variable")),
+            };
+            r.map_err(|e| format!("setting {n} = {v:?}: {e}"))?;
+        }
+        let rotors = cfg.plant.actuation == Actuation::Rotors;
+        let mut outputs: Vec<&str> = OUTPUTS.to_vec();
+        if rotors {
+            outputs.push("rotors_saturated");
+        }
+        let refs = s.real_refs(&outputs).map_err(|e| e.to_string())?;
+        let n = n_samples(cfg, t_end_s);
+        let h = cfg.period_s;
+        s.initialize(0.0, Some((n - 1) as f64 * h)).map_err(|e| e.to_string())?;
+        let mut row = vec![0.0; outputs.len()];
+        let mut acc = MetricsAcc::new(h, rotors);
+        for k in 0..n {
+            if let Err(e) = s.get_reals(&refs, &mut row) {
+                acc.refused(k, &e.to_string());
+                break;
+            }
+            let e = [row[3] - row[0], row[4] - row[1], row[5] - row[2]];
+            let sat = rotors && row[7] > 0.5;
+            if !acc.push(k, e, row[6], sat) || k + 1 == n {
+                break;
+            }
+            if let Err(e) = s.do_step(k as f64 * h, h) {
+                acc.refused(k, &e.to_string());
+                break;
+            }
+        }
+        let _ = s.terminate();
+        Ok(acc.finish())
+    }
+}
+
+/// The methods in report order.
+pub const METHODS: [Method; 3] = [Method::TwoSmc, Method::StandardBp, Method::ImprovedBp];
