@@ -238,3 +238,42 @@ impl Runner for FmuRunner {
 
 /// The methods in report order.
 pub const METHODS: [Method; 3] = [Method::TwoSmc, Method::StandardBp, Method::ImprovedBp];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::study::conditions::CONDITIONS;
+
+    /// The combined condition sets every plant option by name, each once, with the values of
+    /// the config; a config the mapping cannot express is refused.
+    #[test]
+    fn fmu_parameters_name_every_option_once() {
+        let cfg = CONDITIONS.iter().find(|c| c.name == "combined").unwrap().config(0, Method::StandardBp);
+        let p = fmu_parameters(&cfg).unwrap();
+        let mut names: Vec<&str> = p.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(names[0], "vehicle");
+        let get = |n: &str| p.iter().find(|(m, _)| m == n).map(|(_, v)| v.clone()).unwrap();
+        assert_eq!(get("method"), ParamValue::Integer(2));
+        assert_eq!(get("dynamics"), ParamValue::Integer(2));
+        assert_eq!(get("actuation"), ParamValue::Integer(2));
+        assert_eq!(get("control_period"), ParamValue::Real(2e-3));
+        assert_eq!(get("sensor_delay"), ParamValue::Integer(1));
+        assert_eq!(get("tau_motor"), ParamValue::Real(0.03));
+        assert_eq!(get("m"), ParamValue::Real(cfg.plant.airframe.plant.m_kg));
+        assert_eq!(get("ctrl_m"), ParamValue::Real(1.1));
+        assert_eq!(get("ctrl_Ix"), ParamValue::Real(0.02));
+        assert_eq!(get("turb_seed"), ParamValue::Integer(cfg.plant.wind.turbulence.seed as i32));
+        assert_eq!(get("ground"), ParamValue::Boolean(false));
+        let n = names.len();
+        names.sort();
+        names.dedup();
+        assert_eq!(names.len(), n, "a name set twice");
+        assert_eq!(n, 1 + 7 + 1 + 2 + 14 + 12 + 5 + 15 + 2 + 8 + 4);
+        let mut bad = cfg.clone();
+        bad.controller.thrust_floor = 0.9;
+        assert!(fmu_parameters(&bad).is_err());
+        let mut bad = cfg;
+        bad.plant.sensors.seed = u64::MAX;
+        assert!(fmu_parameters(&bad).is_err());
+    }
+}
