@@ -292,19 +292,28 @@ pub fn summary_markdown(rows: &[SummaryRow], descriptions: &[(&str, &str)]) -> S
         "\nVerdicts on the paper's claims (rules in docs/metrics.md, \"Study\"): tracking gain = improved BP's \
          RMS error below both baselines'; robustness = its max |e_z| below both baselines' (model-error \
          conditions); chattering = its HF RMS of U1 below 2-SMC's.\n\n\
-         | condition | what | tracking gain | robustness to model error | less chattering |\n|---|---|---|---|---|\n",
+         A diverged run counts as infinitely bad, so a claim can hold only because a baseline diverged: the last \
+         column counts the diverged runs of each method.\n\n\
+         | condition | what | tracking gain | robustness to model error | less chattering | diverged (2-SMC / std BP / \
+         improved BP) |\n|---|---|---|---|---|---|\n",
     );
     for r in rows.iter().filter(|r| r.method == Method::ImprovedBp) {
         let d = descriptions.iter().find(|(n, _)| *n == r.condition).map(|(_, d)| *d).unwrap_or("");
+        let div =
+            |m: Method| rows.iter().find(|x| x.condition == r.condition && x.method == m).map_or(0, |x| x.diverged);
         let v = r.verdicts;
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} / {} / {} of {} |",
             r.condition,
             d,
             v.tracking.word(),
             v.robustness.word(),
-            v.chattering.word()
+            v.chattering.word(),
+            div(Method::TwoSmc),
+            div(Method::StandardBp),
+            r.diverged,
+            r.runs
         );
     }
     s
