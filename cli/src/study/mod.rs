@@ -164,11 +164,14 @@ pub fn write_outputs(
     let md = format!(
         "# Study: the three methods in flight conditions\n\n`quadrotor-fmu study`: {} conditions × 3 methods × {} \
          seeds, {} s each, flown by the {runner}. Median [min – max] over seeds; definitions and verdict rules in \
-         docs/metrics.md (\"Study\"); one row per run in study.csv.\n\n{}\n\
+         docs/metrics.md (\"Study\"); one row per run in study.csv.\n\n\
+         In short (medians over seeds, 2-SMC / standard BP / improved BP; \"diverged\": the median run \
+         diverged):\n\n{}\nPer method, with the range over seeds:\n\n{}\n\
          Figures (x axis: condition number, {}): rms_error.svg, max_ez.svg, hf_u1.svg.\n",
         conds.len(),
         opts.seeds,
         opts.duration_s,
+        summary::compact_markdown(&summary),
         summary::summary_markdown(&summary, &desc),
         index.join(", ")
     );

@@ -264,6 +264,40 @@ fn cell(v: (f64, f64, f64), scale: f64, several: bool) -> String {
     }
 }
 
+/// The short table: one row per condition, the medians of the three methods side by side
+/// (2-SMC / standard BP / improved BP), and the verdicts.
+pub fn compact_markdown(rows: &[SummaryRow]) -> String {
+    let mut s = String::from(
+        "| condition | RMS 3-D error [mm] | max \\|e_z\\| [mm] | HF RMS U1 [N] | tracking gain | robustness | less \
+         chattering |\n|---|---|---|---|---|---|---|\n",
+    );
+    let mut conds: Vec<&str> = Vec::new();
+    for r in rows {
+        if !conds.contains(&r.condition.as_str()) {
+            conds.push(&r.condition);
+        }
+    }
+    for c in conds {
+        let of: Vec<&SummaryRow> =
+            METHODS.iter().filter_map(|m| rows.iter().find(|r| r.condition == c && r.method == *m)).collect();
+        let three =
+            |f: fn(&SummaryRow) -> f64, scale: f64| of.iter().map(|r| sig(f(r), scale)).collect::<Vec<_>>().join(" / ");
+        let v = of.last().map(|r| r.verdicts);
+        let w = |f: fn(Verdicts) -> Verdict| v.map_or("n/a", |v| f(v).word());
+        let _ = writeln!(
+            s,
+            "| {c} | {} | {} | {} | {} | {} | {} |",
+            three(|r| r.rms_e.0, 1e3),
+            three(|r| r.max_ez.0, 1e3),
+            three(|r| r.hf_u1.0, 1.0),
+            w(|v| v.tracking),
+            w(|v| v.robustness),
+            w(|v| v.chattering)
+        );
+    }
+    s
+}
+
 /// summary.md: the table per condition × method (median [min – max] over seeds), then the
 /// verdicts per condition.
 pub fn summary_markdown(rows: &[SummaryRow], descriptions: &[(&str, &str)]) -> String {
