@@ -113,10 +113,14 @@ pub fn fmu_parameters(cfg: &FlightConfig) -> Result<Vec<(String, ParamValue)>, S
         real(n, x);
     }
     let r = &p.airframe.rotors;
+    let mut dirs = Vec::new();
     for (i, rot) in r.geometry.rotors.iter().enumerate() {
         real(&format!("rotor{}_x", i + 1), rot.x_m);
         real(&format!("rotor{}_y", i + 1), rot.y_m);
-        real(&format!("rotor{}_dir", i + 1), rot.dir);
+        if rot.dir != 1.0 && rot.dir != -1.0 {
+            return Err(format!("rotor {} spin {} is not ±1", i + 1, rot.dir));
+        }
+        dirs.push((format!("rotor{}_dir", i + 1), ParamValue::Integer(rot.dir as i32)));
     }
     for (n, x) in [
         ("k_thrust", r.geometry.k_thrust),
@@ -169,6 +173,7 @@ pub fn fmu_parameters(cfg: &FlightConfig) -> Result<Vec<(String, ParamValue)>, S
     out.extend(ints.iter().filter(|(n, _)| *n != "vehicle").map(|(n, x)| (n.to_string(), ParamValue::Integer(*x))));
     out.push(("ground".into(), ParamValue::Boolean(p.ground)));
     out.extend(v);
+    out.extend(dirs);
     Ok(out)
 }
 
