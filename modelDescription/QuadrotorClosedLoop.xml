@@ -14,7 +14,7 @@
   fmiVersion="2.0"
   modelName="QuadrotorClosedLoop"
   guid="@GUID@"
-  description="The whole paper loop in one FMU: reference trajectory, sliding mode controller with online BP tuning, and the quadrotor plant, sampled at an internal control period in the order of the three-FMU co-simulation (bit-identical to it); outputs the sample at each communication point and running tracking metrics"
+  description="The whole paper loop in one FMU: reference trajectory, sliding mode controller with online BP tuning, and the quadrotor plant, sampled at an internal control period in the order of the three-FMU co-simulation (bit-identical to it); outputs the sample at each communication point and running tracking metrics; optional plant options (rigid-body dynamics, rotors with the mixer, drag, wind, sensor noise and delay, floor, vehicle presets; all off by default)"
   generationTool="quadrotor-fmu"
   variableNamingConvention="flat"
   numberOfEventIndicators="0">
@@ -47,6 +47,11 @@
     <Unit name="1/s"><BaseUnit s="-1"/></Unit>
     <Unit name="m2.s"><BaseUnit m="2" s="1"/></Unit>
     <Unit name="1"><BaseUnit/></Unit>
+    <Unit name="N.s/m"><BaseUnit kg="1" s="-1"/></Unit>
+    <Unit name="N.s2/m2"><BaseUnit kg="1" m="-1"/></Unit>
+    <Unit name="N.m.s/rad"><BaseUnit kg="1" m="2" s="-1" rad="-1"/></Unit>
+    <Unit name="N.s2/rad2"><BaseUnit kg="1" m="1" rad="-2"/></Unit>
+    <Unit name="N.m.s2/rad2"><BaseUnit kg="1" m="2" rad="-2"/></Unit>
   </UnitDefinitions>
 
   <TypeDefinitions>
@@ -55,6 +60,31 @@
         <Item name="two_smc" value="1" description="2-SMC: fixed gains, zero desired roll and pitch"/>
         <Item name="standard_bp" value="2" description="Standard BP network tuning (Eq 15), zero desired roll and pitch"/>
         <Item name="improved_bp" value="3" description="Improved BP (variable learning rate and momentum, Eq 18-20) with decoupled desired roll and pitch (Eq 6-7)"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="Dynamics">
+      <Enumeration>
+        <Item name="paper" value="1" description="The paper's Euler-angle-rate model (docs/equations.md section 1)"/>
+        <Item name="rigid_body" value="2" description="Newton-Euler with body rates and a unit quaternion (docs/plant-options.md section 1)"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="Actuation">
+      <Enumeration>
+        <Item name="direct" value="1" description="U1..U4 act directly (the paper)"/>
+        <Item name="rotors" value="2" description="Rotor speed commands w1..w4 from the mixer through the motor model (docs/plant-options.md section 2)"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="Vehicle">
+      <Enumeration>
+        <Item name="paper" value="1" description="The explicit airframe parameters (default: the paper's Table 1)"/>
+        <Item name="px4_sih_1kg" value="2" description="PX4's simulation-in-hardware 1 kg quad-X (docs/plant-options.md section 8)"/>
+        <Item name="crazyflie2" value="3" description="A Crazyflie 2.x-class nano quadrotor (docs/plant-options.md section 8)"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="TurbulenceForm">
+      <Enumeration>
+        <Item name="mil_f_8785c" value="1" description="MIL-F-8785C Dryden: first order for u, second order for v and w"/>
+        <Item name="first_order" value="2" description="First-order shaping filters for all three components"/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -219,6 +249,91 @@
     <ScalarVariable name="wp9_y" valueReference="132" causality="parameter" variability="fixed" initial="exact" description="y of the waypoint 9"><Real unit="m" start="0.6"/></ScalarVariable>
     <ScalarVariable name="wp9_z" valueReference="133" causality="parameter" variability="fixed" initial="exact" description="z of the waypoint 9"><Real unit="m" start="0.6"/></ScalarVariable>
     <ScalarVariable name="wp9_psi" valueReference="134" causality="parameter" variability="fixed" initial="exact" description="Yaw of the waypoint 9"><Real unit="rad" start="0.5"/></ScalarVariable>
+    <!-- outputs of the plant options (issue 14; docs/plant-options.md section 12): the true plant at the current sample, the mixer, and running metrics over the internal samples k = 0..K -->
+    <ScalarVariable name="p" valueReference="135" causality="output" variability="continuous" initial="calculated" description="Body rate p of the true plant at the current sample (body frame, FLU)"><Real unit="rad/s"/></ScalarVariable>
+    <ScalarVariable name="q" valueReference="136" causality="output" variability="continuous" initial="calculated" description="Body rate q of the true plant at the current sample (body frame, FLU)"><Real unit="rad/s"/></ScalarVariable>
+    <ScalarVariable name="r" valueReference="137" causality="output" variability="continuous" initial="calculated" description="Body rate r of the true plant at the current sample (body frame, FLU)"><Real unit="rad/s"/></ScalarVariable>
+    <ScalarVariable name="q0" valueReference="138" causality="output" variability="continuous" initial="calculated" description="Attitude quaternion of the true plant at the current sample, scalar part (scalar first, body to world)"><Real unit="1"/></ScalarVariable>
+    <ScalarVariable name="q1" valueReference="139" causality="output" variability="continuous" initial="calculated" description="Attitude quaternion of the true plant at the current sample, x part (scalar first, body to world)"><Real unit="1"/></ScalarVariable>
+    <ScalarVariable name="q2" valueReference="140" causality="output" variability="continuous" initial="calculated" description="Attitude quaternion of the true plant at the current sample, y part (scalar first, body to world)"><Real unit="1"/></ScalarVariable>
+    <ScalarVariable name="q3" valueReference="141" causality="output" variability="continuous" initial="calculated" description="Attitude quaternion of the true plant at the current sample, z part (scalar first, body to world)"><Real unit="1"/></ScalarVariable>
+    <ScalarVariable name="rotor1_speed" valueReference="142" causality="output" variability="continuous" initial="calculated" description="Rotor 1 speed of the true plant at the current sample (actuation = rotors; 0 under direct actuation)"><Real unit="rad/s"/></ScalarVariable>
+    <ScalarVariable name="rotor2_speed" valueReference="143" causality="output" variability="continuous" initial="calculated" description="Rotor 2 speed of the true plant at the current sample (actuation = rotors; 0 under direct actuation)"><Real unit="rad/s"/></ScalarVariable>
+    <ScalarVariable name="rotor3_speed" valueReference="144" causality="output" variability="continuous" initial="calculated" description="Rotor 3 speed of the true plant at the current sample (actuation = rotors; 0 under direct actuation)"><Real unit="rad/s"/></ScalarVariable>
+    <ScalarVariable name="rotor4_speed" valueReference="145" causality="output" variability="continuous" initial="calculated" description="Rotor 4 speed of the true plant at the current sample (actuation = rotors; 0 under direct actuation)"><Real unit="rad/s"/></ScalarVariable>
+    <ScalarVariable name="w1" valueReference="146" causality="output" variability="continuous" initial="calculated" description="Rotor 1 speed command of the current sample: the mixer's answer to U1, ctrl_l U2, ctrl_l U3, ctrl_d U4 within the rotor speed limits (actuation = rotors; 0 under direct actuation)"><Real unit="rad/s"/></ScalarVariable>
+    <ScalarVariable name="w2" valueReference="147" causality="output" variability="continuous" initial="calculated" description="Rotor 2 speed command of the current sample: the mixer's answer to U1, ctrl_l U2, ctrl_l U3, ctrl_d U4 within the rotor speed limits (actuation = rotors; 0 under direct actuation)"><Real unit="rad/s"/></ScalarVariable>
+    <ScalarVariable name="w3" valueReference="148" causality="output" variability="continuous" initial="calculated" description="Rotor 3 speed command of the current sample: the mixer's answer to U1, ctrl_l U2, ctrl_l U3, ctrl_d U4 within the rotor speed limits (actuation = rotors; 0 under direct actuation)"><Real unit="rad/s"/></ScalarVariable>
+    <ScalarVariable name="w4" valueReference="149" causality="output" variability="continuous" initial="calculated" description="Rotor 4 speed command of the current sample: the mixer's answer to U1, ctrl_l U2, ctrl_l U3, ctrl_d U4 within the rotor speed limits (actuation = rotors; 0 under direct actuation)"><Real unit="rad/s"/></ScalarVariable>
+    <ScalarVariable name="rotors_saturated" valueReference="150" causality="output" variability="continuous" initial="calculated" description="1 when the mixer could not meet U of the current sample within the rotor speed limits (yaw given up first, then roll/pitch scaled), else 0 (actuation = rotors; always 0 under direct actuation); a Real so that hosts reading every output with fmi2GetReal work"><Real unit="1"/></ScalarVariable>
+    <ScalarVariable name="sat_fraction" valueReference="151" causality="output" variability="continuous" initial="calculated" description="Fraction of the internal samples k = 0..K with rotors_saturated = 1"><Real unit="1"/></ScalarVariable>
+    <ScalarVariable name="max_abs_ex" valueReference="152" causality="output" variability="continuous" initial="calculated" description="Largest |x_d,k - x_k| over the internal samples k = 0..K (true state)"><Real unit="m"/></ScalarVariable>
+    <ScalarVariable name="max_abs_ey" valueReference="153" causality="output" variability="continuous" initial="calculated" description="Largest |y_d,k - y_k| over the internal samples k = 0..K (true state)"><Real unit="m"/></ScalarVariable>
+    <ScalarVariable name="max_abs_ez" valueReference="154" causality="output" variability="continuous" initial="calculated" description="Largest |z_d,k - z_k| over the internal samples k = 0..K (true state)"><Real unit="m"/></ScalarVariable>
+    <ScalarVariable name="min_z" valueReference="155" causality="output" variability="continuous" initial="calculated" description="Smallest height z_k over the internal samples k = 0..K (true state)"><Real unit="m"/></ScalarVariable>
+    <!-- inputs: the host's wind, held constant over a communication step -->
+    <ScalarVariable name="wind_x" valueReference="156" causality="input" variability="continuous" description="Wind along world x from the host, held over a communication step and added to the internal wind model; acts through the translational drag"><Real unit="m/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="wind_y" valueReference="157" causality="input" variability="continuous" description="Wind along world y from the host, held over a communication step and added to the internal wind model; acts through the translational drag"><Real unit="m/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="wind_z" valueReference="158" causality="input" variability="continuous" description="Wind along world z from the host, held over a communication step and added to the internal wind model; acts through the translational drag"><Real unit="m/s" start="0"/></ScalarVariable>
+    <!-- plant options of issue 14 (docs/plant-options.md); every default keeps the paper loop above, bit for bit -->
+    <ScalarVariable name="dynamics" valueReference="159" causality="parameter" variability="fixed" initial="exact" description="Equations of motion of the true plant: 1 paper (the Euler-angle-rate model, the default), 2 rigid_body (Newton-Euler with body rates and a quaternion; docs/plant-options.md section 1)"><Enumeration declaredType="Dynamics" start="1"/></ScalarVariable>
+    <ScalarVariable name="actuation" valueReference="160" causality="parameter" variability="fixed" initial="exact" description="What drives the true plant: 1 direct (U1..U4, the default), 2 rotors (the rotor speed commands w1..w4 of the mixer through the motor model; docs/plant-options.md section 2)"><Enumeration declaredType="Actuation" start="1"/></ScalarVariable>
+    <ScalarVariable name="vehicle" valueReference="161" causality="parameter" variability="fixed" initial="exact" description="Airframe: 1 paper (the true plant is the explicit m, l, Ix, Iy, Iz, d, rotor and drag parameters; the default), 2 px4_sih_1kg, 3 crazyflie2 (the true plant is the preset's airframe and those explicit parameters are ignored; the controller's nominal ctrl_m, ctrl_l, ctrl_Ix, ctrl_Iy, ctrl_Iz, ctrl_d are then the preset's values too, so a preset flies without model error; g, ctrl_g and max_step are always the parameters'; docs/plant-options.md sections 8 and 12)"><Enumeration declaredType="Vehicle" start="1"/></ScalarVariable>
+    <ScalarVariable name="ground" valueReference="162" causality="parameter" variability="fixed" initial="exact" description="A floor at z = 0: after each RK4 sub-step with z &lt;= 0, z is set to 0 and a downward z_dot to 0 (no bounce, no friction; docs/plant-options.md section 6)"><Boolean start="false"/></ScalarVariable>
+    <!-- rotor model (actuation = rotors); the defaults are the paper preset's rotor model, which is not from the paper (docs/plant-options.md section 8) -->
+    <ScalarVariable name="rotor1_x" valueReference="163" causality="parameter" variability="fixed" initial="exact" description="Rotor 1 position along the body x axis (FLU; default: the paper plus layout of arm l = 0.21 m) (ignored when vehicle is 2 or 3: the preset's value is used)"><Real unit="m" start="0"/></ScalarVariable>
+    <ScalarVariable name="rotor1_y" valueReference="164" causality="parameter" variability="fixed" initial="exact" description="Rotor 1 position along the body y axis (FLU) (ignored when vehicle is 2 or 3: the preset's value is used)"><Real unit="m" start="0.21"/></ScalarVariable>
+    <ScalarVariable name="rotor1_dir" valueReference="165" causality="parameter" variability="fixed" initial="exact" description="Rotor 1 spin: +1 counter-clockwise seen from above, -1 clockwise (ignored when vehicle is 2 or 3: the preset's value is used)"><Integer start="1" min="-1" max="1"/></ScalarVariable>
+    <ScalarVariable name="rotor2_x" valueReference="166" causality="parameter" variability="fixed" initial="exact" description="Rotor 2 position along the body x axis (FLU; default: the paper plus layout of arm l = 0.21 m) (ignored when vehicle is 2 or 3: the preset's value is used)"><Real unit="m" start="-0.21"/></ScalarVariable>
+    <ScalarVariable name="rotor2_y" valueReference="167" causality="parameter" variability="fixed" initial="exact" description="Rotor 2 position along the body y axis (FLU) (ignored when vehicle is 2 or 3: the preset's value is used)"><Real unit="m" start="0"/></ScalarVariable>
+    <ScalarVariable name="rotor2_dir" valueReference="168" causality="parameter" variability="fixed" initial="exact" description="Rotor 2 spin: +1 counter-clockwise seen from above, -1 clockwise (ignored when vehicle is 2 or 3: the preset's value is used)"><Integer start="-1" min="-1" max="1"/></ScalarVariable>
+    <ScalarVariable name="rotor3_x" valueReference="169" causality="parameter" variability="fixed" initial="exact" description="Rotor 3 position along the body x axis (FLU; default: the paper plus layout of arm l = 0.21 m) (ignored when vehicle is 2 or 3: the preset's value is used)"><Real unit="m" start="0"/></ScalarVariable>
+    <ScalarVariable name="rotor3_y" valueReference="170" causality="parameter" variability="fixed" initial="exact" description="Rotor 3 position along the body y axis (FLU) (ignored when vehicle is 2 or 3: the preset's value is used)"><Real unit="m" start="-0.21"/></ScalarVariable>
+    <ScalarVariable name="rotor3_dir" valueReference="171" causality="parameter" variability="fixed" initial="exact" description="Rotor 3 spin: +1 counter-clockwise seen from above, -1 clockwise (ignored when vehicle is 2 or 3: the preset's value is used)"><Integer start="1" min="-1" max="1"/></ScalarVariable>
+    <ScalarVariable name="rotor4_x" valueReference="172" causality="parameter" variability="fixed" initial="exact" description="Rotor 4 position along the body x axis (FLU; default: the paper plus layout of arm l = 0.21 m) (ignored when vehicle is 2 or 3: the preset's value is used)"><Real unit="m" start="0.21"/></ScalarVariable>
+    <ScalarVariable name="rotor4_y" valueReference="173" causality="parameter" variability="fixed" initial="exact" description="Rotor 4 position along the body y axis (FLU) (ignored when vehicle is 2 or 3: the preset's value is used)"><Real unit="m" start="0"/></ScalarVariable>
+    <ScalarVariable name="rotor4_dir" valueReference="174" causality="parameter" variability="fixed" initial="exact" description="Rotor 4 spin: +1 counter-clockwise seen from above, -1 clockwise (ignored when vehicle is 2 or 3: the preset's value is used)"><Integer start="-1" min="-1" max="1"/></ScalarVariable>
+    <ScalarVariable name="k_thrust" valueReference="175" causality="parameter" variability="fixed" initial="exact" description="Rotor thrust coefficient: T = k_thrust w^2 (the default is not from the paper, which gives no rotor constants) (ignored when vehicle is 2 or 3: the preset's value is used)"><Real unit="N.s2/rad2" start="1e-05" min="5e-324"/></ScalarVariable>
+    <ScalarVariable name="k_torque" valueReference="176" causality="parameter" variability="fixed" initial="exact" description="Rotor drag-torque coefficient: torque = k_torque w^2 (default d k_thrust, so that the yaw torque is d U4) (ignored when vehicle is 2 or 3: the preset's value is used)"><Real unit="N.m.s2/rad2" start="1e-05" min="5e-324"/></ScalarVariable>
+    <ScalarVariable name="tau_motor" valueReference="177" causality="parameter" variability="fixed" initial="exact" description="Motor time constant of the first-order lag from the command to the rotor speed; 0: no lag (ignored when vehicle is 2 or 3: the preset's value is used)"><Real unit="s" start="0" min="0"/></ScalarVariable>
+    <ScalarVariable name="w_min" valueReference="178" causality="parameter" variability="fixed" initial="exact" description="Smallest rotor speed: commands are clamped to [w_min, w_max], and the mixer plans within them (w_min &lt; w_max) (ignored when vehicle is 2 or 3: the preset's value is used)"><Real unit="rad/s" start="0" min="0"/></ScalarVariable>
+    <ScalarVariable name="w_max" valueReference="179" causality="parameter" variability="fixed" initial="exact" description="Largest rotor speed (w_min &lt; w_max) (ignored when vehicle is 2 or 3: the preset's value is used)"><Real unit="rad/s" start="10000" min="5e-324"/></ScalarVariable>
+    <!-- drag against the air-relative velocity, body axes (docs/plant-options.md section 3) -->
+    <ScalarVariable name="drag_lin_x" valueReference="180" causality="parameter" variability="fixed" initial="exact" description="Linear drag coefficient along the body x axis (ignored when vehicle is 2 or 3: the preset's value is used)"><Real unit="N.s/m" start="0" min="0"/></ScalarVariable>
+    <ScalarVariable name="drag_lin_y" valueReference="181" causality="parameter" variability="fixed" initial="exact" description="Linear drag coefficient along the body y axis (ignored when vehicle is 2 or 3: the preset's value is used)"><Real unit="N.s/m" start="0" min="0"/></ScalarVariable>
+    <ScalarVariable name="drag_lin_z" valueReference="182" causality="parameter" variability="fixed" initial="exact" description="Linear drag coefficient along the body z axis (ignored when vehicle is 2 or 3: the preset's value is used)"><Real unit="N.s/m" start="0" min="0"/></ScalarVariable>
+    <ScalarVariable name="drag_quad_x" valueReference="183" causality="parameter" variability="fixed" initial="exact" description="Quadratic drag coefficient along the body x axis (force = -|v| drag_quad v per axis, v the air-relative velocity) (ignored when vehicle is 2 or 3: the preset's value is used)"><Real unit="N.s2/m2" start="0" min="0"/></ScalarVariable>
+    <ScalarVariable name="drag_quad_y" valueReference="184" causality="parameter" variability="fixed" initial="exact" description="Quadratic drag coefficient along the body y axis (force = -|v| drag_quad v per axis, v the air-relative velocity) (ignored when vehicle is 2 or 3: the preset's value is used)"><Real unit="N.s2/m2" start="0" min="0"/></ScalarVariable>
+    <ScalarVariable name="drag_quad_z" valueReference="185" causality="parameter" variability="fixed" initial="exact" description="Quadratic drag coefficient along the body z axis (force = -|v| drag_quad v per axis, v the air-relative velocity) (ignored when vehicle is 2 or 3: the preset's value is used)"><Real unit="N.s2/m2" start="0" min="0"/></ScalarVariable>
+    <ScalarVariable name="drag_ang_x" valueReference="186" causality="parameter" variability="fixed" initial="exact" description="Rotational damping about the body x axis (torque = -drag_ang rate) (ignored when vehicle is 2 or 3: the preset's value is used)"><Real unit="N.m.s/rad" start="0" min="0"/></ScalarVariable>
+    <ScalarVariable name="drag_ang_y" valueReference="187" causality="parameter" variability="fixed" initial="exact" description="Rotational damping about the body y axis (torque = -drag_ang rate) (ignored when vehicle is 2 or 3: the preset's value is used)"><Real unit="N.m.s/rad" start="0" min="0"/></ScalarVariable>
+    <ScalarVariable name="drag_ang_z" valueReference="188" causality="parameter" variability="fixed" initial="exact" description="Rotational damping about the body z axis (torque = -drag_ang rate) (ignored when vehicle is 2 or 3: the preset's value is used)"><Real unit="N.m.s/rad" start="0" min="0"/></ScalarVariable>
+    <!-- internal wind model, world frame (docs/plant-options.md section 4) -->
+    <ScalarVariable name="wind_mean_x" valueReference="189" causality="parameter" variability="fixed" initial="exact" description="Mean wind along world x"><Real unit="m/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="wind_mean_y" valueReference="190" causality="parameter" variability="fixed" initial="exact" description="Mean wind along world y"><Real unit="m/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="wind_mean_z" valueReference="191" causality="parameter" variability="fixed" initial="exact" description="Mean wind along world z"><Real unit="m/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="gust_start" valueReference="192" causality="parameter" variability="fixed" initial="exact" description="Start time of the 1 - cosine gust"><Real unit="s" start="0"/></ScalarVariable>
+    <ScalarVariable name="gust_duration" valueReference="193" causality="parameter" variability="fixed" initial="exact" description="Duration of the gust (must be &gt; 0 when a gust amplitude is not 0)"><Real unit="s" start="1" min="0"/></ScalarVariable>
+    <ScalarVariable name="gust_amp_x" valueReference="194" causality="parameter" variability="fixed" initial="exact" description="Peak gust velocity along world x, reached at gust_start + gust_duration/2 (0: no gust)"><Real unit="m/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="gust_amp_y" valueReference="195" causality="parameter" variability="fixed" initial="exact" description="Peak gust velocity along world y, reached at gust_start + gust_duration/2 (0: no gust)"><Real unit="m/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="gust_amp_z" valueReference="196" causality="parameter" variability="fixed" initial="exact" description="Peak gust velocity along world z, reached at gust_start + gust_duration/2 (0: no gust)"><Real unit="m/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="turb_sigma_u" valueReference="197" causality="parameter" variability="fixed" initial="exact" description="Dryden turbulence intensity of component u (u along the horizontal mean wind, or world x without one; v to its left; w up); all three 0: no turbulence"><Real unit="m/s" start="0" min="0"/></ScalarVariable>
+    <ScalarVariable name="turb_sigma_v" valueReference="198" causality="parameter" variability="fixed" initial="exact" description="Dryden turbulence intensity of component v (u along the horizontal mean wind, or world x without one; v to its left; w up); all three 0: no turbulence"><Real unit="m/s" start="0" min="0"/></ScalarVariable>
+    <ScalarVariable name="turb_sigma_w" valueReference="199" causality="parameter" variability="fixed" initial="exact" description="Dryden turbulence intensity of component w (u along the horizontal mean wind, or world x without one; v to its left; w up); all three 0: no turbulence"><Real unit="m/s" start="0" min="0"/></ScalarVariable>
+    <ScalarVariable name="turb_length_u" valueReference="200" causality="parameter" variability="fixed" initial="exact" description="Dryden turbulence length scale of component u"><Real unit="m" start="100" min="5e-324"/></ScalarVariable>
+    <ScalarVariable name="turb_length_v" valueReference="201" causality="parameter" variability="fixed" initial="exact" description="Dryden turbulence length scale of component v"><Real unit="m" start="100" min="5e-324"/></ScalarVariable>
+    <ScalarVariable name="turb_length_w" valueReference="202" causality="parameter" variability="fixed" initial="exact" description="Dryden turbulence length scale of component w"><Real unit="m" start="100" min="5e-324"/></ScalarVariable>
+    <ScalarVariable name="turb_airspeed" valueReference="203" causality="parameter" variability="fixed" initial="exact" description="Speed at which the frozen turbulence field passes the vehicle (for a hovering vehicle: the mean wind speed)"><Real unit="m/s" start="5" min="5e-324"/></ScalarVariable>
+    <ScalarVariable name="turb_sample" valueReference="204" causality="parameter" variability="fixed" initial="exact" description="Sample step of the turbulence, held in between"><Real unit="s" start="0.01" min="5e-324"/></ScalarVariable>
+    <ScalarVariable name="turb_form" valueReference="205" causality="parameter" variability="fixed" initial="exact" description="Shaping filters: 1 mil_f_8785c (first order for u, second order for v and w), 2 first_order (first order for all three)"><Enumeration declaredType="TurbulenceForm" start="1"/></ScalarVariable>
+    <ScalarVariable name="turb_seed" valueReference="206" causality="parameter" variability="fixed" initial="exact" description="Seed of the turbulence generator (as an unsigned 64-bit seed: the value's 32-bit two's-complement pattern, so -1 is 4294967295)"><Integer start="1"/></ScalarVariable>
+    <!-- sensors: the controller reads truth + noise, delayed (docs/plant-options.md section 5); x .. psi_dot stay the true state -->
+    <ScalarVariable name="noise_pos" valueReference="207" causality="parameter" variability="fixed" initial="exact" description="Standard deviation of the position (x, y, z) noise of the measurement the controller reads"><Real unit="m" start="0" min="0"/></ScalarVariable>
+    <ScalarVariable name="noise_angle" valueReference="208" causality="parameter" variability="fixed" initial="exact" description="Standard deviation of the angle (phi, theta, psi) noise of the measurement the controller reads"><Real unit="rad" start="0" min="0"/></ScalarVariable>
+    <ScalarVariable name="noise_vel" valueReference="209" causality="parameter" variability="fixed" initial="exact" description="Standard deviation of the velocity (x_dot, y_dot, z_dot) noise of the measurement the controller reads"><Real unit="m/s" start="0" min="0"/></ScalarVariable>
+    <ScalarVariable name="noise_rate" valueReference="210" causality="parameter" variability="fixed" initial="exact" description="Standard deviation of the rate (phi_dot, theta_dot, psi_dot, p, q, r) noise of the measurement the controller reads"><Real unit="rad/s" start="0" min="0"/></ScalarVariable>
+    <ScalarVariable name="sensor_delay" valueReference="211" causality="parameter" variability="fixed" initial="exact" description="Delay of the measurement the controller reads, in control periods (one sensor sample per control period)"><Integer start="0" min="0" max="100"/></ScalarVariable>
+    <ScalarVariable name="sensor_seed" valueReference="212" causality="parameter" variability="fixed" initial="exact" description="Seed of the sensor noise generator (as an unsigned 64-bit seed: the value's 32-bit two's-complement pattern, so -1 is 4294967295)"><Integer start="1"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
@@ -263,6 +378,27 @@
       <Unknown name="tv_U3" dependencies=""/>
       <Unknown name="tv_U4" dependencies=""/>
       <Unknown name="n_samples" dependencies=""/>
+      <Unknown name="p" dependencies=""/>
+      <Unknown name="q" dependencies=""/>
+      <Unknown name="r" dependencies=""/>
+      <Unknown name="q0" dependencies=""/>
+      <Unknown name="q1" dependencies=""/>
+      <Unknown name="q2" dependencies=""/>
+      <Unknown name="q3" dependencies=""/>
+      <Unknown name="rotor1_speed" dependencies=""/>
+      <Unknown name="rotor2_speed" dependencies=""/>
+      <Unknown name="rotor3_speed" dependencies=""/>
+      <Unknown name="rotor4_speed" dependencies=""/>
+      <Unknown name="w1" dependencies=""/>
+      <Unknown name="w2" dependencies=""/>
+      <Unknown name="w3" dependencies=""/>
+      <Unknown name="w4" dependencies=""/>
+      <Unknown name="rotors_saturated" dependencies=""/>
+      <Unknown name="sat_fraction" dependencies=""/>
+      <Unknown name="max_abs_ex" dependencies=""/>
+      <Unknown name="max_abs_ey" dependencies=""/>
+      <Unknown name="max_abs_ez" dependencies=""/>
+      <Unknown name="min_z" dependencies=""/>
     </Outputs>
   </ModelStructure>
 </fmiModelDescription>

@@ -157,7 +157,9 @@ fn trajectory_steps_allocate_nothing() {
 
 #[test]
 fn closed_loop_steps_allocate_nothing() {
-    Loop::new(cl::GUID, "closed_loop", &cl::VARIABLES, vec![], 1e-2).assert_no_allocation("QuadrotorClosedLoop");
+    // The inputs: the host wind wind_x, wind_y, wind_z.
+    Loop::new(cl::GUID, "closed_loop", &cl::VARIABLES, vec![0.5, -0.2, 0.0], 1e-2)
+        .assert_no_allocation("QuadrotorClosedLoop");
 }
 
 #[test]

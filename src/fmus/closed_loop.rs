@@ -1,23 +1,32 @@
 //! QuadrotorClosedLoop FMU: trajectory → controller → plant in one instance, behind the
 //! generated variable table of `modelDescription/QuadrotorClosedLoop.xml`.
 //!
-//! The loop runs at an internal sample period `control_period` in exactly the order of
-//! [`quadrotor::sim::run`] (docs/equations.md §6), with the same code: at every internal sample
-//! t_k = t_0 + k·control_period, reference = [`Trajectory::update`]`(t_k)`,
-//! U_k = [`Controller::output`], the tuning step [`Controller::step`], then
-//! [`dynamics::advance`] over one control period with U_k held. A communication step h must be a
-//! whole number of control periods (within 1e-9 relative); `fmi2DoStep(t, h)` runs
-//! h/control_period samples. The outputs read at a communication point are the sample there
-//! (state X_K, reference, U_K, ...), as a host of the three separate FMUs reads them, so the trace
-//! is bit-identical to that co-simulation at the same control period.
+//! The loop is [`quadrotor::flight::Flight`]: at every internal sample
+//! t_k = t_0 + k·control_period the reference, the controller output U_k on the measured state,
+//! under rotor actuation the mixer's rotor speed commands, the tuning step, then the plant
+//! [`quadrotor::dynamics::plant::Vehicle`] over one control period with its inputs held (RK4
+//! sub-steps of at most `max_step`). A communication step h must be a whole number of control
+//! periods (within 1e-9 relative); `fmi2DoStep(t, h)` runs h/control_period samples. The
+//! outputs read at a communication point are the sample there (true state X_K, reference,
+//! U_K, ...). With the default plant options this is the paper loop of
+//! [`quadrotor::sim::run`] bit for bit, and so the three-FMU co-simulation at the same control
+//! period. The plant options and the `vehicle` preset rule: docs/plant-options.md §12.
 #![forbid(unsafe_code)]
 
 use super::TuningVrs;
 use crate::generated::quadrotor_closed_loop::{vr, Vars};
 use fmi2_slave::model::{Model, ParamError};
-use quadrotor::control::{ControlOutput, Controller, ControllerConfig, Method, NominalParams, SmcParams, TuningParams};
-use quadrotor::dynamics::{self, PlantParams, State};
-use quadrotor::trajectory::{Reference, Trajectory, Waypoint, MAX_WAYPOINTS};
+use quadrotor::control::mixer::{Mixer, MixerParams, Rotor};
+use quadrotor::control::{ControlOutput, ControllerConfig, Method, NominalParams, SmcParams, TuningParams};
+use quadrotor::dynamics::drag::DragParams;
+use quadrotor::dynamics::plant::{Actuation, Dynamics, PlantOptions};
+use quadrotor::dynamics::rotors::RotorParams;
+use quadrotor::dynamics::sensors::SensorParams;
+use quadrotor::dynamics::vehicles::{Airframe, Preset};
+use quadrotor::dynamics::wind::{DrydenForm, DrydenParams, GustParams, WindParams};
+use quadrotor::dynamics::{PlantParams, State};
+use quadrotor::flight::{rotor_mixer, Flight, FlightConfig, FlightSample};
+use quadrotor::trajectory::{Waypoint, MAX_WAYPOINTS};
 
 /// Relative tolerance on "h is a whole number of control periods".
 pub const PERIOD_TOLERANCE: f64 = 1e-9;
@@ -31,66 +40,94 @@ pub struct Metrics {
     pub tv: [f64; 4],
     /// U of the last stepped sample (k − 1); meaningless while no sample was stepped
     pub u_prev: [f64; 4],
+    /// max |e| for e = x_d − x, y_d − y, z_d − z \[m\]
+    pub max_abs_e: [f64; 3],
+    /// min z \[m\]; meaningless while no sample was stepped
+    pub min_z: f64,
+    /// Number of samples at which the mixer saturated
+    pub n_saturated: f64,
 }
 
 impl Metrics {
-    /// The metrics with sample `k` (state `x`, reference `r`, output `u`) added.
+    /// Number of f64 values of [`Metrics::save`].
+    const N_F64: usize = 16;
+
+    /// The metrics with sample `s` (number `s.k`, true state, reference, output) added.
     #[inline]
-    fn with(&self, k: u64, period: f64, r: &Reference, x: &State, u: &[f64; 4]) -> Metrics {
+    fn with(&self, s: &FlightSample, period: f64) -> Metrics {
+        let (r, x, u) = (&s.reference, &s.state, &s.output.u);
         let mut m = *self;
         for (i, d) in [r.x[0] - x[0], r.y[0] - x[1], r.z[0] - x[2]].into_iter().enumerate() {
             m.ise[i] += d * d * period;
+            m.max_abs_e[i] = m.max_abs_e[i].max(d.abs());
         }
-        if k > 0 {
+        if s.k > 0 {
             for ((tv, u), prev) in m.tv.iter_mut().zip(u).zip(&self.u_prev) {
                 *tv += (u - prev).abs();
             }
+            m.min_z = m.min_z.min(x[2]);
+        } else {
+            m.min_z = x[2];
         }
         m.u_prev = *u;
+        m.n_saturated += f64::from(u8::from(s.rotors_saturated));
         m
     }
-}
 
-/// One sample of the loop: the reference at t_k and the controller output for (reference, X_k).
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct SampleOut {
-    reference: Reference,
-    output: ControlOutput,
+    fn save(&self, out: &mut Vec<f64>) {
+        out.extend_from_slice(&self.ise);
+        out.extend_from_slice(&self.tv);
+        out.extend_from_slice(&self.u_prev);
+        out.extend_from_slice(&self.max_abs_e);
+        out.push(self.min_z);
+        out.push(self.n_saturated);
+    }
+
+    fn load(m: &[f64]) -> Result<Metrics, String> {
+        if m[..7].iter().chain(&m[11..14]).any(|v| *v < 0.0) {
+            return Err("negative ISE, total variation or largest error".into());
+        }
+        let n = m[15];
+        if !(n >= 0.0 && n.fract() == 0.0) {
+            return Err(format!("saturated sample count {n} is not a whole number >= 0"));
+        }
+        Ok(Metrics {
+            ise: [m[0], m[1], m[2]],
+            tv: [m[3], m[4], m[5], m[6]],
+            u_prev: [m[7], m[8], m[9], m[10]],
+            max_abs_e: [m[11], m[12], m[13]],
+            min_z: m[14],
+            n_saturated: n,
+        })
+    }
 }
 
 /// The configured loop and its progress.
 #[derive(Clone, Debug)]
 pub struct ClosedLoop {
-    pub plant: PlantParams,
-    pub max_step_s: f64,
-    pub controller: Controller,
-    pub trajectory: Trajectory,
-    pub period_s: f64,
-    /// Index K of the current sample (samples 0..K−1 have been stepped).
-    pub k: u64,
-    /// Time of sample 0 (the first communication point), set by the first step.
-    pub t0_s: f64,
+    /// The loop at sample K (samples 0..K−1 have been stepped). Before the first step its start
+    /// is provisional: the first step (and the outputs read before it) restart it from the state
+    /// outputs at the first communication point ([`Flight::restarted`]).
+    flight: Flight,
     /// Metrics over samples 0..K−1.
-    pub metrics: Metrics,
+    metrics: Metrics,
     /// Sample K, computed at the end of the last step (derived state, not saved).
-    cached: Option<SampleOut>,
+    cached: Option<FlightSample>,
+}
+
+/// The `vehicle` preset (within the enumeration's items: checked when set).
+pub fn preset(v: &Vars) -> Preset {
+    Preset::from_i32(v.vehicle).unwrap_or(Preset::PaperTable1)
 }
 
 /// The controller configuration described by the parameter values (names as in
-/// SmcBpController; the nominal model with the `ctrl_` prefix).
+/// SmcBpController; the nominal model with the `ctrl_` prefix, or a preset's, see
+/// [`nominal`]).
 pub fn controller_config(v: &Vars) -> ControllerConfig {
     ControllerConfig {
         // Within the enumeration's items (checked when set).
         method: Method::from_i32(v.method).unwrap_or_default(),
-        nominal: NominalParams {
-            m_kg: v.ctrl_m,
-            l_m: v.ctrl_l,
-            ix: v.ctrl_Ix,
-            iy: v.ctrl_Iy,
-            iz: v.ctrl_Iz,
-            g: v.ctrl_g,
-            d: v.ctrl_d,
-        },
+        nominal: nominal(v),
         smc: SmcParams {
             beta_z: v.beta_z,
             beta_psi: v.beta_psi,
@@ -125,6 +162,106 @@ pub fn controller_config(v: &Vars) -> ControllerConfig {
     }
 }
 
+/// The controller's nominal model: `ctrl_m ctrl_l ctrl_Ix ctrl_Iy ctrl_Iz ctrl_g ctrl_d`, or
+/// under a preset vehicle the preset's m, l, Ix, Iy, Iz, d (no model error) with `ctrl_g`.
+pub fn nominal(v: &Vars) -> NominalParams {
+    match preset(v) {
+        Preset::PaperTable1 => NominalParams {
+            m_kg: v.ctrl_m,
+            l_m: v.ctrl_l,
+            ix: v.ctrl_Ix,
+            iy: v.ctrl_Iy,
+            iz: v.ctrl_Iz,
+            g: v.ctrl_g,
+            d: v.ctrl_d,
+        },
+        p => NominalParams { g: v.ctrl_g, ..p.airframe().plant },
+    }
+}
+
+/// The true vehicle: the explicit parameters (`vehicle` = paper) or the preset's airframe,
+/// with `g` from its parameter either way.
+pub fn airframe(v: &Vars) -> Airframe {
+    match preset(v) {
+        Preset::PaperTable1 => {
+            let rotor = |x_m, y_m, dir: i32| Rotor { x_m, y_m, dir: f64::from(dir) };
+            let k = v.k_thrust;
+            let geometry = MixerParams {
+                rotors: [
+                    rotor(v.rotor1_x, v.rotor1_y, v.rotor1_dir),
+                    rotor(v.rotor2_x, v.rotor2_y, v.rotor2_dir),
+                    rotor(v.rotor3_x, v.rotor3_y, v.rotor3_dir),
+                    rotor(v.rotor4_x, v.rotor4_y, v.rotor4_dir),
+                ],
+                k_thrust: k,
+                k_torque: v.k_torque,
+                // As the presets set them (the plant does not use them; `rotor_mixer` does).
+                thrust_min_n: k * v.w_min * v.w_min,
+                thrust_max_n: k * v.w_max * v.w_max,
+            };
+            Airframe {
+                plant: PlantParams { m_kg: v.m, l_m: v.l, ix: v.Ix, iy: v.Iy, iz: v.Iz, g: v.g, d: v.d },
+                rotors: RotorParams { geometry, tau_motor_s: v.tau_motor, w_min: v.w_min, w_max: v.w_max },
+                drag: DragParams {
+                    linear: [v.drag_lin_x, v.drag_lin_y, v.drag_lin_z],
+                    quadratic: [v.drag_quad_x, v.drag_quad_y, v.drag_quad_z],
+                    angular: [v.drag_ang_x, v.drag_ang_y, v.drag_ang_z],
+                },
+            }
+        }
+        p => {
+            let mut a = p.airframe();
+            a.plant.g = v.g;
+            a
+        }
+    }
+}
+
+/// An FMI Integer seed as the generators' u64 seed: its 32-bit two's-complement pattern
+/// (−1 is 4294967295), as QuadrotorPlant maps it.
+pub fn seed(v: i32) -> u64 {
+    u64::from(v as u32)
+}
+
+/// The plant options described by the parameter values (docs/plant-options.md).
+pub fn plant_options(v: &Vars) -> PlantOptions {
+    PlantOptions {
+        // Within the enumerations' items (checked when set).
+        dynamics: Dynamics::from_i32(v.dynamics).unwrap_or(Dynamics::Paper),
+        actuation: Actuation::from_i32(v.actuation).unwrap_or(Actuation::Direct),
+        airframe: airframe(v),
+        wind: WindParams {
+            mean: [v.wind_mean_x, v.wind_mean_y, v.wind_mean_z],
+            gust: GustParams {
+                start_s: v.gust_start,
+                duration_s: v.gust_duration,
+                amplitude: [v.gust_amp_x, v.gust_amp_y, v.gust_amp_z],
+            },
+            turbulence: DrydenParams {
+                sigma: [v.turb_sigma_u, v.turb_sigma_v, v.turb_sigma_w],
+                length_m: [v.turb_length_u, v.turb_length_v, v.turb_length_w],
+                airspeed_m_s: v.turb_airspeed,
+                sample_s: v.turb_sample,
+                seed: seed(v.turb_seed),
+                form: DrydenForm::from_i32(v.turb_form).unwrap_or(DrydenForm::MilF8785c),
+            },
+        },
+        sensors: SensorParams {
+            sigma_pos: v.noise_pos,
+            sigma_angle: v.noise_angle,
+            sigma_vel: v.noise_vel,
+            sigma_rate: v.noise_rate,
+            // Within 0..=100 (its declared range).
+            delay: usize::try_from(v.sensor_delay).unwrap_or(0),
+            seed: seed(v.sensor_seed),
+            ..SensorParams::PERFECT
+        },
+        ground: v.ground,
+        max_step_s: v.max_step,
+        initial_rotor_speeds: None,
+    }
+}
+
 /// The value references of the parameters the controller's tuning rules relate.
 const TUNING: TuningVrs = TuningVrs {
     c_min: vr::c_min,
@@ -136,6 +273,89 @@ const TUNING: TuningVrs = TuningVrs {
     eps_z0: vr::eps_z0,
     eps_psi0: vr::eps_psi0,
 };
+
+/// The explicit rotor model's parameters, for the rules that relate them.
+const ROTOR_VRS: [u32; 16] = [
+    vr::rotor1_x,
+    vr::rotor1_y,
+    vr::rotor1_dir,
+    vr::rotor2_x,
+    vr::rotor2_y,
+    vr::rotor2_dir,
+    vr::rotor3_x,
+    vr::rotor3_y,
+    vr::rotor3_dir,
+    vr::rotor4_x,
+    vr::rotor4_y,
+    vr::rotor4_dir,
+    vr::k_thrust,
+    vr::k_torque,
+    vr::w_min,
+    vr::w_max,
+];
+
+/// The plant options' rules that relate several parameters (each one's own range is its
+/// declared `min`/`max`): rotor spins ±1 and w_min < w_max for the explicit airframe, a gust
+/// with a duration, a rotor geometry the mixer can invert and that can hover. The domain's
+/// own check ([`PlantOptions::validate`], through [`Flight::new`]) comes after, as a backstop.
+fn check_options(v: &Vars, opts: &PlantOptions) -> Result<(), ParamError> {
+    let explicit = preset(v) == Preset::PaperTable1;
+    if explicit {
+        let dirs = [
+            (v.rotor1_dir, vr::rotor1_dir),
+            (v.rotor2_dir, vr::rotor2_dir),
+            (v.rotor3_dir, vr::rotor3_dir),
+            (v.rotor4_dir, vr::rotor4_dir),
+        ];
+        for (dir, at) in dirs {
+            if dir == 0 {
+                return Err(ParamError::new(
+                    &[at],
+                    "a rotor spins one way: +1 counter-clockwise seen from above, -1 clockwise",
+                ));
+            }
+        }
+        if v.w_min >= v.w_max {
+            return Err(ParamError::new(&[vr::w_min, vr::w_max], "w_min must be below w_max"));
+        }
+    }
+    if opts.wind.gust.is_active() && v.gust_duration <= 0.0 {
+        return Err(ParamError::new(
+            &[vr::gust_duration, vr::gust_amp_x, vr::gust_amp_y, vr::gust_amp_z],
+            "gust_duration must be > 0 when a gust amplitude is not 0",
+        ));
+    }
+    if opts.actuation == Actuation::Rotors {
+        let rotor_vrs: &[u32] = if explicit { &ROTOR_VRS } else { &[vr::vehicle] };
+        Mixer::new(rotor_mixer(opts)).map_err(|e| ParamError::new(rotor_vrs, e.to_string()))?;
+        let weight = opts.airframe.plant.m_kg * opts.airframe.plant.g;
+        if opts.airframe.rotors.hover_speeds(weight).is_none() {
+            return Err(ParamError::new(
+                rotor_vrs,
+                "the rotors cannot hold the weight without torque (a rotor would need a negative thrust)",
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Refuse a loop whose start state is not finite: the first draw of the sensor noise or of
+/// the turbulence overflows (intensities near the largest double). The state must be finite
+/// to be saved, and restored when a step fails.
+fn check_start(flight: &Flight) -> Result<(), ParamError> {
+    let mut saved = Vec::with_capacity(Flight::N_SAVE_F64);
+    flight.save(&mut saved);
+    if saved.iter().all(|v| v.is_finite()) {
+        return Ok(());
+    }
+    // The only other draw at the start is the turbulence's.
+    let (vrs, what) = if flight.vehicle().measured().iter().all(|m| m.is_finite()) {
+        (&[vr::turb_sigma_u, vr::turb_sigma_v, vr::turb_sigma_w][..], "turbulence")
+    } else {
+        (&[vr::noise_pos, vr::noise_angle, vr::noise_vel, vr::noise_rate][..], "sensor noise")
+    };
+    Err(ParamError::new(vrs, format!("too large: the first draw of the {what} is not finite")))
+}
 
 /// The waypoint slots of the variable table, in order.
 pub fn waypoints(v: &Vars) -> [Waypoint; MAX_WAYPOINTS] {
@@ -189,6 +409,16 @@ fn set_controller_outputs(v: &mut Vars, o: &ControlOutput) {
     [v.phi_d, v.theta_d] = [o.phi_d, o.theta_d];
 }
 
+/// The current sample of `flight`, refused when its reference is not finite.
+#[inline]
+fn sample(flight: &Flight) -> Result<FlightSample, String> {
+    let s = flight.sample().map_err(|e| e.to_string())?;
+    if !s.reference.is_finite() {
+        return Err(format!("the reference at t = {} s is not finite", s.t_s));
+    }
+    Ok(s)
+}
+
 /// Most RK4 sub-steps (control periods × sub-steps per period) one doStep may take.
 pub const MAX_RK4_STEPS_PER_DO_STEP: f64 = 1e7;
 
@@ -206,159 +436,134 @@ pub fn periods_in(h_s: f64, period_s: f64) -> Result<u64, String> {
     }
 }
 
-impl ClosedLoop {
-    /// Time of sample `k`. Sample 0 is the first communication point; later samples are
-    /// t_0 + k·control_period (a product, as the three-FMU loop's clocks compute it).
-    #[inline]
-    fn time_of(&self, k: u64, t0_s: f64) -> f64 {
-        t0_s + k as f64 * self.period_s
-    }
-
-    /// Reference and controller output at time `t` for state `x`.
-    #[inline]
-    fn sample(&self, controller: &Controller, t: f64, x: &State) -> Result<SampleOut, String> {
-        let reference = self.trajectory.update(t);
-        if !reference.is_finite() {
-            return Err(format!("the reference at t = {t} s is not finite"));
-        }
-        let output = controller.output(&reference, x).map_err(|e| format!("controller at t = {t} s: {e}"))?;
-        Ok(SampleOut { reference, output })
-    }
-}
-
 impl Model for ClosedLoop {
     type Vars = Vars;
 
-    /// The controller's tuning rules and increasing waypoint times; every other limit is a
-    /// declared range.
+    /// The controller's tuning rules, increasing waypoint times and the plant options' rules
+    /// ([`check_options`]); every other limit is a declared range.
     fn configure(v: &Vars) -> Result<Self, ParamError> {
-        let config = controller_config(v);
-        super::check_tuning(&config, &TUNING)?;
+        let controller = controller_config(v);
+        super::check_tuning(&controller, &TUNING)?;
         let trajectory = super::trajectory_of(&waypoints(v), v.n_waypoints, vr::n_waypoints, &WAYPOINT_T)?;
-        Ok(ClosedLoop {
-            plant: PlantParams { m_kg: v.m, l_m: v.l, ix: v.Ix, iy: v.Iy, iz: v.Iz, g: v.g, d: v.d },
-            max_step_s: v.max_step,
-            controller: Controller::new(config),
-            trajectory,
-            period_s: v.control_period,
-            k: 0,
-            t0_s: 0.0,
-            metrics: Metrics::default(),
-            cached: None,
-        })
+        let plant = plant_options(v);
+        check_options(v, &plant)?;
+        let config = FlightConfig { controller, plant, trajectory, period_s: v.control_period, x0: state(v) };
+        // Not reached once the rules above hold (the domain checks the same and the ranges).
+        let flight = Flight::new(config, 0.0)
+            .map_err(|e| ParamError::new(&[vr::vehicle, vr::dynamics, vr::actuation], e.to_string()))?;
+        check_start(&flight)?;
+        Ok(ClosedLoop { flight, metrics: Metrics::default(), cached: None })
     }
 
     /// A tunable controller parameter set between steps (the nominal ctrl_m, ctrl_Ix, ctrl_Iy,
     /// ctrl_Iz, the Table 2 gains, the tuning constants and bounds; every other parameter is
     /// fixed): the same rules as `configure`, then the loop carries on from sample K with
     /// the new controller configuration. The tuner keeps its adapted state, projected onto new
-    /// bounds that exclude it ([`Controller::retuned`]); K, t_0 and the metrics are kept; sample
-    /// K is computed afresh with the new configuration.
+    /// bounds that exclude it ([`Flight::retuned`]); K, t_0, the plant and the metrics are kept;
+    /// sample K is computed afresh with the new configuration.
     fn reconfigure(&self, v: &Vars) -> Result<Self, ParamError> {
         let fresh = Self::configure(v)?;
-        Ok(ClosedLoop { controller: self.controller.retuned(*fresh.controller.config()), cached: None, ..self.clone() })
+        let flight = self.flight.retuned(fresh.flight.config().controller);
+        Ok(ClosedLoop { flight, metrics: self.metrics, cached: None })
     }
 
-    /// The sample at the current communication point (sample K).
+    /// The sample at the current communication point (sample K). The state outputs x .. psi_dot
+    /// are written by the steps (before the first, they are the start values).
     fn compute_outputs(&self, v: &mut Vars, time_s: f64) -> Result<(), String> {
-        let x = state(v);
+        let restarted;
+        let flight = if self.flight.k() == 0 {
+            restarted = self.flight.restarted(&state(v), time_s).map_err(|e| e.to_string())?;
+            &restarted
+        } else {
+            &self.flight
+        };
         let s = match self.cached {
             Some(s) => s,
-            None => {
-                let t = if self.k == 0 { time_s } else { self.time_of(self.k, self.t0_s) };
-                self.sample(&self.controller, t, &x)?
-            }
+            None => sample(flight)?,
         };
-        let (r, o) = (&s.reference, &s.output);
-        v.x_d = r.x[0];
-        v.y_d = r.y[0];
-        v.z_d = r.z[0];
-        v.psi_d = r.psi[0];
-        set_controller_outputs(v, o);
-        let m = self.metrics.with(self.k, self.period_s, r, &x, &o.u);
+        let r = &s.reference;
+        [v.x_d, v.y_d, v.z_d, v.psi_d] = [r.x[0], r.y[0], r.z[0], r.psi[0]];
+        set_controller_outputs(v, &s.output);
+        let vehicle = flight.vehicle();
+        [v.p, v.q, v.r] = vehicle.body_rates();
+        [v.q0, v.q1, v.q2, v.q3] = vehicle.quaternion();
+        [v.rotor1_speed, v.rotor2_speed, v.rotor3_speed, v.rotor4_speed] = s.rotor_speeds;
+        [v.w1, v.w2, v.w3, v.w4] = s.w_cmd;
+        v.rotors_saturated = f64::from(u8::from(s.rotors_saturated));
+        let m = self.metrics.with(&s, flight.config().period_s);
         [v.ise_x, v.ise_y, v.ise_z] = m.ise;
         [v.tv_U1, v.tv_U2, v.tv_U3, v.tv_U4] = m.tv;
-        // A whole number, exact as an f64 below 2^53 (`load` refuses K >= 9e15).
-        v.n_samples = self.k.saturating_add(1) as f64;
+        [v.max_abs_ex, v.max_abs_ey, v.max_abs_ez] = m.max_abs_e;
+        v.min_z = m.min_z;
+        // Whole numbers, exact as f64 below 2^53 (`load` refuses K >= 9e15).
+        let n = s.k.saturating_add(1) as f64;
+        v.n_samples = n;
+        v.sat_fraction = m.n_saturated / n;
         Ok(())
     }
 
-    /// `h / control_period` samples of the docs/equations.md §6 loop. Works on copies: on error
-    /// nothing changes (the state before the step stays readable).
+    /// `h / control_period` samples of the loop, the host's wind held. On error the runtime
+    /// restores the state before the step.
     fn do_step(&mut self, v: &mut Vars, t_s: f64, h_s: f64) -> Result<(), String> {
-        let n = periods_in(h_s, self.period_s)?;
+        let FlightConfig { period_s, plant, .. } = self.flight.config();
+        let (period_s, max_step_s) = (*period_s, plant.max_step_s);
+        let n = periods_in(h_s, period_s)?;
         // Bound the work of one doStep (as the plant FMU bounds its sub-steps): a host asking
         // for more is refused at once instead of waiting (practically) forever.
-        let rk4_per_period = (self.period_s / self.max_step_s).ceil().max(1.0);
+        let rk4_per_period = (period_s / max_step_s).ceil().max(1.0);
         if n as f64 * rk4_per_period > MAX_RK4_STEPS_PER_DO_STEP {
             return Err(format!(
                 "a step of h = {h_s} s needs {n} control periods x {rk4_per_period} RK4 sub-steps, more than \
                  {MAX_RK4_STEPS_PER_DO_STEP:e}; use a smaller communication step, or a larger control_period/max_step"
             ));
         }
-        let t0 = if self.k == 0 { t_s } else { self.t0_s };
-        let mut x = state(v);
-        let mut ctl = self.controller;
+        if self.flight.k() == 0 {
+            self.flight = self.flight.restarted(&state(v), t_s).map_err(|e| e.to_string())?;
+        }
+        let wind = [v.wind_x, v.wind_y, v.wind_z];
         let mut metrics = self.metrics;
         let mut next = self.cached.take();
-        let mut k = self.k;
         for _ in 0..n {
-            let t = self.time_of(k, t0);
             let s = match next.take() {
                 Some(s) => s,
-                None => self.sample(&ctl, t, &x)?,
+                None => sample(&self.flight)?,
             };
-            metrics = metrics.with(k, self.period_s, &s.reference, &x, &s.output.u);
-            ctl.tune(&s.output).map_err(|e| format!("controller tuning step at t = {t} s: {e}"))?;
-            dynamics::advance(&self.plant, &mut x, &s.output.u, t, self.period_s, self.max_step_s)
-                .map_err(|e| format!("plant: {e}"))?;
-            k += 1;
+            metrics = metrics.with(&s, period_s);
+            self.flight.advance(&s, wind).map_err(|e| e.to_string())?;
         }
-        // Commit, then prepare sample K (the next step's first); a failure there shows when the
-        // outputs are read (as the controller FMU of the three-FMU loop would report it).
-        set_state(v, &x);
-        self.controller = ctl;
+        // Prepare sample K (the next step's first); a failure there shows when the outputs are
+        // read (as the controller FMU of the three-FMU loop would report it).
+        set_state(v, &self.flight.vehicle().state12());
         self.metrics = metrics;
-        self.k = k;
-        self.t0_s = t0;
-        self.cached = self.sample(&ctl, self.time_of(k, t0), &x).ok();
+        self.cached = sample(&self.flight).ok();
         Ok(())
     }
 
-    /// Controller state, then K, t_0, the metrics (ISE ×3, TV ×4, U_(K−1) ×4).
-    const N_INTERNAL: usize = Controller::N_STATE_F64 + 13;
+    /// The metrics (ISE ×3, TV ×4, U_(K−1) ×4, max |e| ×3, min z, saturated count), then the
+    /// loop ([`Flight::save`]: K, t_0, the tuner, the plant with its generators).
+    const N_INTERNAL: usize = Metrics::N_F64 + Flight::N_SAVE_F64;
 
     fn save(&self, out: &mut Vec<f64>) {
-        let mut buf = [0.0; Controller::N_STATE_F64];
-        // The buffer has exactly N_STATE_F64 slots, so this cannot fail.
-        let _ = self.controller.to_f64s(&mut buf);
-        out.extend_from_slice(&buf);
-        out.push(self.k as f64);
-        out.push(self.t0_s);
-        out.extend_from_slice(&self.metrics.ise);
-        out.extend_from_slice(&self.metrics.tv);
-        out.extend_from_slice(&self.metrics.u_prev);
+        self.metrics.save(out);
+        self.flight.save(out);
     }
 
     fn load(&mut self, values: &[f64]) -> Result<(), String> {
         if values.len() != Self::N_INTERNAL {
             return Err(format!("{} internal values, expected {}", values.len(), Self::N_INTERNAL));
         }
-        let (c, rest) = values.split_at(Controller::N_STATE_F64);
-        let k = rest[0];
-        if !(k >= 0.0 && k.fract() == 0.0 && k < 9.0e15) {
-            return Err(format!("sample index {k} is not a whole number >= 0"));
+        let (m, f) = values.split_at(Metrics::N_F64);
+        let metrics = Metrics::load(m)?;
+        let mut flight = self.flight.clone();
+        flight.load(f)?;
+        if metrics.n_saturated > flight.k() as f64 {
+            return Err(format!(
+                "saturated sample count {} exceeds the {} samples stepped",
+                metrics.n_saturated,
+                flight.k()
+            ));
         }
-        let m = &rest[2..];
-        if m[..7].iter().any(|v| *v < 0.0) {
-            return Err("negative ISE or total variation".into());
-        }
-        self.controller.set_from_f64s(c).map_err(|e| e.to_string())?;
-        self.k = k as u64;
-        self.t0_s = rest[1];
-        self.metrics =
-            Metrics { ise: [m[0], m[1], m[2]], tv: [m[3], m[4], m[5], m[6]], u_prev: [m[7], m[8], m[9], m[10]] };
-        self.cached = None;
+        *self = ClosedLoop { flight, metrics, cached: None };
         Ok(())
     }
 }
@@ -371,20 +576,31 @@ of the quadrotor-fmu sources). At every internal sample t_k = t_0 + k&middot;con
 (t_0: the first communication point):</p>
 <pre>
 1. reference r_k = trajectory(t_k)                 (waypoints wp0..wp9, n_waypoints)
-2. U_k = controller output(r_k, X_k) with gains G_k (method, nominal ctrl_*, Table 2, tuning)
-3. metrics: ise_a += (a_d,k &minus; a_k)&sup2; &middot; control_period  (a = x, y, z);  tv_Ui += |Ui_k &minus; Ui_(k&minus;1)|  (k &ge; 1)
-4. tuning step on sample k: G_k &rarr; G_(k+1)
-5. plant: X_k &rarr; X_(k+1), RK4 over control_period with U_k held (true m, l, Ix, Iy, Iz, g, d;
-   ceil(control_period/max_step) sub-steps)
+2. U_k = controller output(r_k, measured X_k) with gains G_k (method, nominal ctrl_*, Table 2, tuning)
+3. actuation = rotors: w_k = mixer(U1, ctrl_l U2, ctrl_l U3, ctrl_d U4) within [w_min, w_max]
+4. metrics: ise_a += (a_d,k &minus; a_k)&sup2; &middot; control_period, max_abs_ea = max |a_d,k &minus; a_k|  (a = x, y, z);
+   min_z = min z_k;  tv_Ui += |Ui_k &minus; Ui_(k&minus;1)|  (k &ge; 1);  sat_fraction = saturated samples / (K + 1)
+5. tuning step on sample k: G_k &rarr; G_(k+1)
+6. plant: X_k &rarr; X_(k+1) over control_period with U_k (or w_k) and the host's wind held, in
+   ceil(control_period/max_step) RK4 sub-steps; the sensors take one sample
 </pre>
+<p>With the default plant options (dynamics = paper, actuation = direct, vehicle = paper, no drag,
+wind, noise, delay or floor) the plant is the paper's (true m, l, Ix, Iy, Iz, g, d), the
+controller reads the true state, and the trace is bit-identical to the three-FMU co-simulation.
+The options are those of QuadrotorPlant (docs/plant-options.md); the measured state the
+controller reads is truth + noise (noise_*), delayed by sensor_delay control periods; the outputs
+x .. psi_dot are the true state. A preset vehicle (2 px4_sih_1kg, 3 crazyflie2) replaces the
+explicit airframe parameters (m l Ix Iy Iz d, rotors, drag) AND the controller's nominal ctrl_m
+ctrl_l ctrl_Ix ctrl_Iy ctrl_Iz ctrl_d by the preset's values; g, ctrl_g and max_step stay the
+parameters' (docs/plant-options.md &sect;12).</p>
 <p>A communication step h must be a whole number N of control periods (|h/control_period &minus; N| &le;
 10<sup>&minus;9</sup> N), else fmi2DoStep returns fmi2Error with a message; fmi2DoStep(t, h) runs N
 samples. The outputs at a communication point t_K are the sample K there: the state X_K, the
-reference, U_K with its diagnostics and gains G_K, and the metrics over the samples k = 0..K
-(n_samples = K + 1), exactly what a host of the three FMUs records at t_K with communication step
-control_period. The trace is bit-identical to that co-simulation. A failed sample (non-finite
-reference, controller refusal, plant runaway) fails the step with fmi2Error and a message; the
-state before the step is kept.</p>
+reference, U_K with its diagnostics and gains G_K, the rotor commands and speeds, and the metrics
+over the samples k = 0..K (n_samples = K + 1), exactly what a host of the three FMUs records at
+t_K with communication step control_period. A failed sample (non-finite reference, controller
+refusal, plant runaway) fails the step with fmi2Error and a message; the state before the step
+is kept.</p>
 "#;
 
 #[cfg(test)]
@@ -413,5 +629,30 @@ mod tests {
         assert!(periods_in(5e-4, 1e-3).is_err());
         assert!(periods_in(0.01 + 1e-12, 1e-3).is_ok());
         assert!(periods_in(0.01 + 1e-9, 1e-3).is_err());
+    }
+
+    /// The default parameters are the paper loop: the paper's plant options and controller.
+    #[test]
+    fn the_defaults_are_the_paper_options() {
+        let v = Vars::default();
+        assert_eq!(plant_options(&v), PlantOptions::paper());
+        assert_eq!(controller_config(&v), ControllerConfig::paper(Method::ImprovedBp));
+    }
+
+    /// A preset sets the true airframe and the controller's nominal model; g stays the
+    /// parameters'.
+    #[test]
+    #[allow(clippy::field_reassign_with_default)]
+    fn a_preset_sets_the_airframe_and_the_nominal_model() {
+        let mut v = Vars::default();
+        v.vehicle = 3;
+        v.m = 5.0;
+        v.ctrl_m = 7.0;
+        v.g = 9.81;
+        let a = airframe(&v);
+        let cf = Preset::Crazyflie2.airframe();
+        assert_eq!(a.plant, PlantParams { g: 9.81, ..cf.plant });
+        assert_eq!((a.rotors, a.drag), (cf.rotors, cf.drag));
+        assert_eq!(nominal(&v), PlantParams { g: v.ctrl_g, ..cf.plant });
     }
 }

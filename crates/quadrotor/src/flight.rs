@@ -137,6 +137,25 @@ impl Flight {
         &self.config
     }
 
+    /// The loop that continues from this one with a new controller configuration (a
+    /// tunable parameter changed between samples): the tuner keeps its adapted state,
+    /// projected onto new bounds that exclude it ([`Controller::retuned`]); the sample index,
+    /// the vehicle and its generators are kept.
+    pub fn retuned(&self, controller: ControllerConfig) -> Flight {
+        let mut next = self.clone();
+        next.controller = self.controller.retuned(controller);
+        next.config.controller = controller;
+        next
+    }
+
+    /// This loop back at sample 0, from state `x0` at time `t0_s`, with its controller as it
+    /// is (for a loop whose start state and time are known only when it first steps).
+    pub fn restarted(&self, x0: &State, t0_s: f64) -> Result<Flight, FlightError> {
+        let mut next = Flight::new(FlightConfig { x0: *x0, ..self.config.clone() }, t0_s)?;
+        next.controller = self.controller;
+        Ok(next)
+    }
+
     pub fn controller(&self) -> &Controller {
         &self.controller
     }
@@ -158,8 +177,13 @@ impl Flight {
     /// Sample k: reference, controller output on the measured state, rotor commands. Pure.
     pub fn sample(&self) -> Result<FlightSample, FlightError> {
         let (k, t_s) = (self.k, self.time());
-        let out = self.vehicle.outputs();
-        let measured = State::from_column_slice(&out.measured[..12]);
+        let state = self.vehicle.state12();
+        // Transparent sensors measure the true state (what `Vehicle::measured` gives then).
+        let measured = if self.vehicle.options().sensors.is_transparent() {
+            state
+        } else {
+            State::from_column_slice(&self.vehicle.measured()[..12])
+        };
         let reference = self.config.trajectory.update(t_s);
         let output =
             self.controller.output(&reference, &measured).map_err(|error| FlightError::Controller { k, t_s, error })?;
@@ -174,13 +198,13 @@ impl Flight {
         Ok(FlightSample {
             k,
             t_s,
-            state: out.state,
+            state,
             measured,
             reference,
             output,
             w_cmd,
             rotors_saturated,
-            rotor_speeds: out.rotor_speeds,
+            rotor_speeds: self.vehicle.rotor_speeds(),
         })
     }
 
