@@ -81,9 +81,9 @@ struct StudyArgs {
     /// Worker threads.
     #[arg(long, value_name = "N", default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=256))]
     jobs: u32,
-    /// Who flies: `domain`, the plain Rust loop (quadrotor::flight), or `fmu`, the closed-loop FMU
-    /// through the importer.
-    #[arg(long, value_name = "fmu|domain", default_value = "domain")]
+    /// Who flies: `fmu`, QuadrotorClosedLoop.fmu through the importer, or `domain`, the plain Rust
+    /// loop it is built on (quadrotor::flight; the same numbers bit for bit, tested).
+    #[arg(long, value_name = "fmu|domain", default_value = "fmu")]
     runner: String,
     /// QuadrotorClosedLoop.fmu for `--runner fmu` (only read) [default: target/fmu, packaged
     /// when stale].

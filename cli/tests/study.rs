@@ -83,9 +83,11 @@ fn recompute(cfg: &quadrotor::flight::FlightConfig) -> RunMetrics {
 /// The study's study.csv and summary.csv equal, byte for byte, the tables made from the
 /// recomputed runs: the runner visits the same samples of the same loop, so the sums are the
 /// same sums in the same order and no tolerance is needed.
-fn tables_equal_recomputation(runner: &str) {
+fn tables_equal_recomputation(runner: &str, extra: &[&str]) {
     let out = scratch(&format!("study_vs_fly_{runner}"));
-    ok(&study(&out, &["--runner", runner]));
+    let mut args = vec!["--runner", runner];
+    args.extend(extra);
+    ok(&study(&out, &args));
     let names: Vec<String> = CONDITIONS.split(',').map(String::from).collect();
     let conds = select(&names).unwrap();
     let mut rows = Vec::new();
@@ -116,7 +118,16 @@ fn tables_equal_recomputation(runner: &str) {
 
 #[test]
 fn domain_runner_tables_equal_recomputation_from_flight_fly() {
-    tables_equal_recomputation("domain");
+    tables_equal_recomputation("domain", &[]);
+}
+
+/// The default runner: QuadrotorClosedLoop.fmu through the importer, stepped at the control
+/// period. Needs target/fmu (`cargo run --release -- package`).
+#[test]
+fn fmu_runner_tables_equal_recomputation_from_flight_fly() {
+    let fmu = root().join("target/fmu/QuadrotorClosedLoop.fmu");
+    assert!(fmu.is_file(), "{}: run `cargo run --release -- package` first", fmu.display());
+    tables_equal_recomputation("fmu", &["--fmu", fmu.to_str().unwrap()]);
 }
 
 /// Same seeds → identical files, whatever the number of threads.
