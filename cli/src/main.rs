@@ -452,7 +452,7 @@ fn study(args: StudyArgs) -> Result<(), String> {
                     dir.join("QuadrotorClosedLoop.fmu")
                 }
             };
-            Box::new(runner::FmuRunner { fmu })
+            Box::new(runner::FmuRunner::open(fmu)?)
         }
         other => return Err(format!("--runner {other}: use fmu or domain")),
     };

@@ -15,7 +15,7 @@ use quadrotor::dynamics::wind::DrydenForm;
 use quadrotor::dynamics::State;
 use quadrotor::flight::{Flight, FlightConfig};
 use quadrotor::trajectory::Trajectory;
-use quadrotor_fmu_host::{FmuSlave, VarType};
+use quadrotor_fmu_host::{Fmu, FmuSlave, VarType};
 
 use super::metrics::{MetricsAcc, RunMetrics};
 
@@ -182,7 +182,33 @@ pub fn fmu_parameters(cfg: &FlightConfig) -> Result<Vec<(String, ParamValue)>, S
 /// every communication point.
 pub struct FmuRunner {
     /// QuadrotorClosedLoop.fmu
-    pub fmu: PathBuf,
+    path: PathBuf,
+}
+
+thread_local! {
+    /// The FMU unpacked once per thread (an unpacked FMU is not shared between threads), with
+    /// the path it came from.
+    static UNPACKED: std::cell::RefCell<Option<(PathBuf, Fmu)>> = const { std::cell::RefCell::new(None) };
+}
+
+impl FmuRunner {
+    /// A runner of `path` (QuadrotorClosedLoop.fmu, only read); checks that it opens.
+    pub fn open(path: PathBuf) -> Result<FmuRunner, String> {
+        Fmu::open(&path).map_err(|e| e.to_string())?;
+        Ok(FmuRunner { path })
+    }
+
+    /// A new instance, from this thread's unpacked copy.
+    fn instantiate(&self, name: &str) -> Result<FmuSlave, String> {
+        UNPACKED.with(|u| {
+            let mut u = u.borrow_mut();
+            if u.as_ref().is_none_or(|(p, _)| *p != self.path) {
+                *u = Some((self.path.clone(), Fmu::open(&self.path).map_err(|e| e.to_string())?));
+            }
+            let (_, fmu) = u.as_ref().expect("just set");
+            fmu.instantiate(name).map_err(|e| e.to_string())
+        })
+    }
 }
 
 /// Outputs read at each communication point.
@@ -190,13 +216,13 @@ const OUTPUTS: [&str; 7] = ["x", "y", "z", "x_d", "y_d", "z_d", "U1"];
 
 impl Runner for FmuRunner {
     fn name(&self) -> String {
-        format!("closed-loop FMU {}", self.fmu.display())
+        format!("closed-loop FMU {}", self.path.display())
     }
 
     fn run(&self, cfg: &FlightConfig, t_end_s: f64) -> Result<RunMetrics, String> {
         let params = fmu_parameters(cfg)?;
         let name = format!("study_{}", std::process::id());
-        let mut s = FmuSlave::load(&self.fmu, &name).map_err(|e| e.to_string())?;
+        let mut s = self.instantiate(&name)?;
         for (n, v) in &params {
             let ty = s.variable(n).map_err(|e| e.to_string())?.ty;
             let r = match (ty, v) {
