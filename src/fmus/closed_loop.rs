@@ -440,7 +440,8 @@ impl Model for ClosedLoop {
     type Vars = Vars;
 
     /// The controller's tuning rules, increasing waypoint times and the plant options' rules
-    /// ([`check_options`]); every other limit is a declared range.
+    /// (rotor spins, w_min < w_max, a gust with a duration, a mixer geometry that inverts and
+    /// hovers, a finite start state); every other limit is a declared range.
     fn configure(v: &Vars) -> Result<Self, ParamError> {
         let controller = controller_config(v);
         super::check_tuning(&controller, &TUNING)?;

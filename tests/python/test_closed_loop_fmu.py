@@ -80,8 +80,12 @@ def test_validate_fmu(closed_loop_fmu):
 def test_interface(closed_loop_fmu):
     md = read_model_description(str(closed_loop_fmu))
     outputs = [v.name for v in md.modelVariables if v.causality == "output"]
-    assert outputs == COLUMNS[:12] + ["x_d", "y_d", "z_d", "psi_d"] + COLUMNS[16:] + METRICS + ["n_samples"]
-    assert not [v for v in md.modelVariables if v.causality == "input"]
+    paper_outputs = COLUMNS[:12] + ["x_d", "y_d", "z_d", "psi_d"] + COLUMNS[16:] + METRICS + ["n_samples"]
+    # The paper loop's outputs first, in their order; the plant options' outputs after them
+    # (tests/python/test_closed_loop_options.py).
+    assert outputs[:len(paper_outputs)] == paper_outputs
+    # The only inputs: the host wind of the plant options (0 by default, no effect without drag).
+    assert [v.name for v in md.modelVariables if v.causality == "input"] == ["wind_x", "wind_y", "wind_z"]
     params = {v.name for v in md.modelVariables if v.causality == "parameter"}
     assert {"control_period", "method", "m", "l", "Ix", "Iy", "Iz", "g", "d", "max_step",
             "ctrl_m", "ctrl_l", "ctrl_Ix", "ctrl_Iy", "ctrl_Iz", "ctrl_g", "ctrl_d",

@@ -245,7 +245,7 @@ impl Flight {
             return Err(format!("flight state: {} values, expected {}", v.len(), Self::N_SAVE_F64));
         }
         let (k, t0) = (v[0], v[1]);
-        if !(k >= 0.0 && k < 9e15 && k.fract() == 0.0 && t0.is_finite()) {
+        if !((0.0..9e15).contains(&k) && k.fract() == 0.0 && t0.is_finite()) {
             return Err(format!("flight state: sample index {k} / start time {t0} invalid"));
         }
         let (c, p) = v[2..].split_at(Controller::N_STATE_F64);
