@@ -219,6 +219,11 @@
     <ScalarVariable name="wp9_y" valueReference="132" causality="parameter" variability="fixed" initial="exact" description="y of the waypoint 9"><Real unit="m" start="0.6"/></ScalarVariable>
     <ScalarVariable name="wp9_z" valueReference="133" causality="parameter" variability="fixed" initial="exact" description="z of the waypoint 9"><Real unit="m" start="0.6"/></ScalarVariable>
     <ScalarVariable name="wp9_psi" valueReference="134" causality="parameter" variability="fixed" initial="exact" description="Yaw of the waypoint 9"><Real unit="rad" start="0.5"/></ScalarVariable>
+    <!-- running extremes over the internal samples k = 0..K taken so far, the current one included (appended after the parameters: the earlier value references are kept) -->
+    <ScalarVariable name="max_abs_ex" valueReference="135" causality="output" variability="continuous" initial="calculated" description="Largest x tracking error: max over the samples k = 0..K of |x_d,k - x_k|"><Real unit="m"/></ScalarVariable>
+    <ScalarVariable name="max_abs_ey" valueReference="136" causality="output" variability="continuous" initial="calculated" description="Largest y tracking error: max over the samples k = 0..K of |y_d,k - y_k|"><Real unit="m"/></ScalarVariable>
+    <ScalarVariable name="max_abs_ez" valueReference="137" causality="output" variability="continuous" initial="calculated" description="Largest z tracking error: max over the samples k = 0..K of |z_d,k - z_k|"><Real unit="m"/></ScalarVariable>
+    <ScalarVariable name="min_z" valueReference="138" causality="output" variability="continuous" initial="calculated" description="Lowest height: min over the samples k = 0..K of z_k"><Real unit="m"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
@@ -263,6 +268,10 @@
       <Unknown name="tv_U3" dependencies=""/>
       <Unknown name="tv_U4" dependencies=""/>
       <Unknown name="n_samples" dependencies=""/>
+      <Unknown name="max_abs_ex" dependencies=""/>
+      <Unknown name="max_abs_ey" dependencies=""/>
+      <Unknown name="max_abs_ez" dependencies=""/>
+      <Unknown name="min_z" dependencies=""/>
     </Outputs>
   </ModelStructure>
 </fmiModelDescription>

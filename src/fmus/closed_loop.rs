@@ -31,6 +31,11 @@ pub struct Metrics {
     pub tv: [f64; 4],
     /// U of the last stepped sample (k − 1); meaningless while no sample was stepped
     pub u_prev: [f64; 4],
+    /// max |e| over the samples for e = x_d − x, y_d − y, z_d − z \[m\]; meaningless while no
+    /// sample was stepped
+    pub max_abs_e: [f64; 3],
+    /// min z over the samples \[m\]; meaningless while no sample was stepped
+    pub min_z: f64,
 }
 
 impl Metrics {
@@ -40,7 +45,10 @@ impl Metrics {
         let mut m = *self;
         for (i, d) in [r.x[0] - x[0], r.y[0] - x[1], r.z[0] - x[2]].into_iter().enumerate() {
             m.ise[i] += d * d * period;
+            // The first sample starts the extremes (the defaults are no sample's values).
+            m.max_abs_e[i] = if k > 0 { m.max_abs_e[i].max(d.abs()) } else { d.abs() };
         }
+        m.min_z = if k > 0 { m.min_z.min(x[2]) } else { x[2] };
         if k > 0 {
             for ((tv, u), prev) in m.tv.iter_mut().zip(u).zip(&self.u_prev) {
                 *tv += (u - prev).abs();
@@ -278,6 +286,8 @@ impl Model for ClosedLoop {
         let m = self.metrics.with(self.k, self.period_s, r, &x, &o.u);
         [v.ise_x, v.ise_y, v.ise_z] = m.ise;
         [v.tv_U1, v.tv_U2, v.tv_U3, v.tv_U4] = m.tv;
+        [v.max_abs_ex, v.max_abs_ey, v.max_abs_ez] = m.max_abs_e;
+        v.min_z = m.min_z;
         // A whole number, exact as an f64 below 2^53 (`load` refuses K >= 9e15).
         v.n_samples = self.k.saturating_add(1) as f64;
         Ok(())
@@ -325,8 +335,9 @@ impl Model for ClosedLoop {
         Ok(())
     }
 
-    /// Controller state, then K, t_0, the metrics (ISE ×3, TV ×4, U_(K−1) ×4).
-    const N_INTERNAL: usize = Controller::N_STATE_F64 + 13;
+    /// Controller state, then K, t_0, the metrics (ISE ×3, TV ×4, U_(K−1) ×4, max |e| ×3,
+    /// min z).
+    const N_INTERNAL: usize = Controller::N_STATE_F64 + 17;
 
     fn save(&self, out: &mut Vec<f64>) {
         let mut buf = [0.0; Controller::N_STATE_F64];
@@ -338,6 +349,8 @@ impl Model for ClosedLoop {
         out.extend_from_slice(&self.metrics.ise);
         out.extend_from_slice(&self.metrics.tv);
         out.extend_from_slice(&self.metrics.u_prev);
+        out.extend_from_slice(&self.metrics.max_abs_e);
+        out.push(self.metrics.min_z);
     }
 
     fn load(&mut self, values: &[f64]) -> Result<(), String> {
@@ -350,14 +363,19 @@ impl Model for ClosedLoop {
             return Err(format!("sample index {k} is not a whole number >= 0"));
         }
         let m = &rest[2..];
-        if m[..7].iter().any(|v| *v < 0.0) {
-            return Err("negative ISE or total variation".into());
+        if m[..7].iter().chain(&m[11..14]).any(|v| *v < 0.0) {
+            return Err("negative ISE, total variation or largest |error|".into());
         }
         self.controller.set_from_f64s(c).map_err(|e| e.to_string())?;
         self.k = k as u64;
         self.t0_s = rest[1];
-        self.metrics =
-            Metrics { ise: [m[0], m[1], m[2]], tv: [m[3], m[4], m[5], m[6]], u_prev: [m[7], m[8], m[9], m[10]] };
+        self.metrics = Metrics {
+            ise: [m[0], m[1], m[2]],
+            tv: [m[3], m[4], m[5], m[6]],
+            u_prev: [m[7], m[8], m[9], m[10]],
+            max_abs_e: [m[11], m[12], m[13]],
+            min_z: m[14],
+        };
         self.cached = None;
         Ok(())
     }
@@ -372,7 +390,8 @@ of the quadrotor-fmu sources). At every internal sample t_k = t_0 + k&middot;con
 <pre>
 1. reference r_k = trajectory(t_k)                 (waypoints wp0..wp9, n_waypoints)
 2. U_k = controller output(r_k, X_k) with gains G_k (method, nominal ctrl_*, Table 2, tuning)
-3. metrics: ise_a += (a_d,k &minus; a_k)&sup2; &middot; control_period  (a = x, y, z);  tv_Ui += |Ui_k &minus; Ui_(k&minus;1)|  (k &ge; 1)
+3. metrics: ise_a += (a_d,k &minus; a_k)&sup2; &middot; control_period  (a = x, y, z);  tv_Ui += |Ui_k &minus; Ui_(k&minus;1)|  (k &ge; 1);
+   max_abs_ea = max(max_abs_ea, |a_d,k &minus; a_k|);  min_z = min(min_z, z_k)  (both start at sample 0)
 4. tuning step on sample k: G_k &rarr; G_(k+1)
 5. plant: X_k &rarr; X_(k+1), RK4 over control_period with U_k held (true m, l, Ix, Iy, Iz, g, d;
    ceil(control_period/max_step) sub-steps)
