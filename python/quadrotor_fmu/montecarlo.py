@@ -1,9 +1,11 @@
 """Monte Carlo robustness study of QuadrotorClosedLoop.fmu.
 
 Each run draws a true plant (mass and inertia scaled by random factors; the controller keeps its
-nominal model, the ``ctrl_*`` parameters, at their defaults) and simulates the closed-loop FMU
-(trajectory -> controller -> plant inside one instance at its internal ``control_period``, 1 ms by
-default, never changed here) with every requested method, stepping it at the output interval.
+nominal model, the ``ctrl_*`` parameters, at their defaults), optionally further parameters of the
+FMU (``--factor NAME=DIST``), and simulates the closed-loop FMU (trajectory -> controller -> plant
+inside one instance at its internal ``control_period``, 1 ms by default, never changed here) with
+every requested method, in communication steps of ``output_interval`` (1 s by default): the metrics
+are the FMU's own running metrics, exact over every control period, read once at the end.
 
 Sampling (documented contract; same seed -> identical study):
     run i uses ``numpy.random.Generator(PCG64(SeedSequence(seed).spawn(runs)[i]))``, i.e. the
@@ -14,22 +16,34 @@ Sampling (documented contract; same seed -> identical study):
         ixy_factor  ~ U[1 - inertia_spread, 1 + inertia_spread]  Ix = Ix0 * ixy_factor,
                                                                  Iy = Iy0 * ixy_factor
         iz_factor   ~ U[1 - inertia_spread, 1 + inertia_spread]  Iz = Iz0 * iz_factor
-    (m0, Ix0, Iy0, Iz0: the FMU's start values, Table 1). Every method of a run sees the same
-    sample (common random numbers, so methods compare pairwise).
+    (m0, Ix0, Iy0, Iz0: the FMU's start values, Table 1), then one draw per ``--factor``, in the
+    order given (so a study without factors, or with factors appended, keeps its plants):
+        NAME=uniform:LO:HI     rng.uniform(LO, HI)                    (Real)
+        NAME=normal:MU:SIGMA   rng.normal(MU, SIGMA)                  (Real)
+        NAME=int:LO:HI         rng.integers(LO, HI + 1), LO..HI       (Integer, Enumeration)
+        NAME=seed              int:MIN:MAX over the declared range, 0..2^31-1 where the XML
+                               gives none (Integer; e.g. the seed of an FMU-internal generator)
+        NAME=choice:a,b,c      one of the values, rng.integers(count)  (any type; Enumeration
+                               items by name or value, Boolean true/false/1/0)
+    NAME is any parameter of the FMU's modelDescription, set with the type it declares; a name it
+    does not have, a distribution that does not fit the type, or a value outside the declared
+    min/max (or enumeration items) is refused before any run, naming the factor (a normal draw
+    outside the range names the run). m, Ix, Iy, Iz, method and control_period are not factors
+    (the spreads, --methods, the FMU's default). Every method of a run sees the same sample
+    (common random numbers, so methods compare pairwise).
 
-Metrics of a run (one row of runs.csv):
-    rms_ex, rms_ey, rms_ez       RMS of e = p_d - p over the recorded samples t_k = k * output
-                                 interval, k = 0..N (SAMPLED AT THE OUTPUT INTERVAL, not at the
-                                 control period);
-    max_abs_ex/ey/ez, min_z      over the same recorded samples;
-    rms_ex_ise, ...              exact RMS over every control period, sqrt(ise / (n_samples *
-                                 control_period)), from the FMU's own running ISE;
-    ise_x/y/z, tv_U1..tv_U4      the FMU's running metrics at the end (exact, every control period;
-                                 tv_Ui = sum |U_k - U_(k-1)|), tv_Ui_per_s = tv_Ui / t_end as in
-                                 docs/metrics.md;
+Metrics of a run (one row of runs.csv), all the FMU's running metrics over every control period
+k = 0..K (K: the last sample reached), exact whatever the communication step:
+    rms_ex, rms_ey, rms_ez       sqrt(ise / (n_samples * control_period)), from the FMU's ISE;
+    rms_ex_ise, ...              the same values (the name earlier versions gave the exact RMS);
+    max_abs_ex/ey/ez, min_z      the FMU's max_abs_e* and min_z: max |p_d - p| and min z;
+    ise_x/y/z, tv_U1..tv_U4      the FMU's ISE and tv_Ui = sum |U_k - U_(k-1)|; tv_Ui_per_s =
+                                 tv_Ui / t_end as in docs/metrics.md;
     c_z, eps_z, c_psi, eps_psi   the final gains.
     status                       ok | fmu_error (the FMU refused a step or a value: the run
-                                 diverged; the metrics cover the samples up to t_end) |
+                                 diverged; the run is taken back to its last good communication
+                                 point and stepped on one control period at a time, so the
+                                 metrics cover every sample up to the last good one, t_end) |
                                  task_error (no result: the task raised, or its worker process
                                  died every time it ran it; `error` says which run and why).
     failed                       status != ok, or max_abs_ez > ez_limit (0.5 m by default).
@@ -38,11 +52,10 @@ Execution: ``run_study`` runs the tasks (one per run and method) serially in thi
 embedded dask LocalCluster (n_workers, threads_per_worker=1, processes=True), or on an existing
 cluster (``scheduler="tcp://HOST:8786"``). The FMU's bytes are sent to the cluster once (as a task,
 so that a worker's death cannot lose them); each worker process writes and extracts them once
-(cached by SHA-256) and loads the shared library once (fmpy's FMU2Slave; the per-step
-fmi2DoStep/fmi2GetReal calls go through a ctypes.PyDLL handle of the same library, which keeps the
-GIL); every task instantiates, runs and frees its own FMU instance. Results are sorted by (run,
-method), so the table does not depend on the execution order: a dask study equals a serial one
-exactly.
+(cached by SHA-256) and loads the shared library once (fmpy's FMU2Slave; the per-step calls go
+through a ctypes.PyDLL handle of the same library, which keeps the GIL); every task instantiates,
+runs and frees its own FMU instance. Results are sorted by (run, method), so the table does not
+depend on the execution order: a dask study equals a serial one exactly.
 A worker process that dies is restarted (by its nanny) and its runs go elsewhere; a run that kills
 every worker running it (allowed-failures + 1 times, then again when run alone) is reported as its
 task_error row, and every other run completes.
@@ -59,6 +72,7 @@ import hashlib
 import json
 import math
 import os
+import re
 import shutil
 import sys
 import tempfile
@@ -73,35 +87,249 @@ import numpy as np
 
 METHODS: dict[int, str] = {1: "two_smc", 2: "standard_bp", 3: "improved_bp"}
 EZ_LIMIT = 0.5
+# The default communication step: few steps per run (60 for the paper scenario), yet a diverging
+# run stops within a second of simulated time and a long run still reports between its steps.
+DEFAULT_STEP = 1.0
 PACKAGE_DIR = Path(__file__).resolve().parent
 REPO_ROOT = PACKAGE_DIR.parents[1]
 DEFAULT_FMU = REPO_ROOT / "target" / "fmu" / "QuadrotorClosedLoop.fmu"
 DEFAULT_OUT = Path("results") / "montecarlo"
 
-# Outputs read at every communication point (one fmi2GetReal call).
-RECORDED = ("x", "y", "z", "x_d", "y_d", "z_d",
-            "ise_x", "ise_y", "ise_z", "tv_U1", "tv_U2", "tv_U3", "tv_U4",
-            "c_z", "eps_z", "c_psi", "eps_psi")
-_COL = {name: i for i, name in enumerate(RECORDED)}
+# The FMU's outputs read at the end of a run (one fmi2GetReal call).
+FINAL = ("ise_x", "ise_y", "ise_z", "tv_U1", "tv_U2", "tv_U3", "tv_U4",
+         "max_abs_ex", "max_abs_ey", "max_abs_ez", "min_z",
+         "c_z", "eps_z", "c_psi", "eps_psi", "n_samples")
+_COL = {name: i for i, name in enumerate(FINAL)}
 
-# The columns of runs.csv, in order.
+# The columns of runs.csv, in order (a study's --factor parameters follow "Iz", see columns()).
 COLUMNS = (
     "run", "method", "method_name", "mass_factor", "ixy_factor", "iz_factor", "m", "Ix", "Iy", "Iz",
-    "status", "failed", "failure_reason", "t_end", "n_samples", "n_recorded",
+    "status", "failed", "failure_reason", "t_end", "n_samples", "n_steps",
     "rms_ex", "rms_ey", "rms_ez", "max_abs_ex", "max_abs_ey", "max_abs_ez", "min_z",
     "rms_ex_ise", "rms_ey_ise", "rms_ez_ise", "ise_x", "ise_y", "ise_z",
     "tv_U1", "tv_U2", "tv_U3", "tv_U4", "tv_U1_per_s", "tv_U2_per_s", "tv_U3_per_s", "tv_U4_per_s",
     "c_z", "eps_z", "c_psi", "eps_psi", "error",
 )
-# The metrics summarized per method.
+# The metrics summarized per method (rms_e*_ise are the same values as rms_e*).
 SUMMARY_METRICS = (
-    "rms_ex", "rms_ey", "rms_ez", "rms_ex_ise", "rms_ey_ise", "rms_ez_ise",
+    "rms_ex", "rms_ey", "rms_ez",
     "max_abs_ex", "max_abs_ey", "max_abs_ez", "min_z", "ise_x", "ise_y", "ise_z",
     "tv_U1_per_s", "tv_U2_per_s", "tv_U3_per_s", "tv_U4_per_s", "c_z", "eps_z", "c_psi", "eps_psi",
 )
 PERCENTILES = (5, 50, 95)
 # At most this many runs that dask gave up with KilledWorker are run again alone (see _run_dask).
 KILLED_RERUNS = 8
+# Parameters that are not factors: set from the spreads, from --methods, or relied on as the
+# FMU's default (the RMS divides by it).
+NOT_FACTORS = {"m": "--mass-spread", "Ix": "--inertia-spread", "Iy": "--inertia-spread",
+               "Iz": "--inertia-spread", "method": "--methods", "control_period": "the FMU's default"}
+SEED_RANGE = (0, 2**31 - 1)
+
+
+# --- factors: any parameter of the FMU --------------------------------------------------------------
+
+@dataclasses.dataclass(frozen=True)
+class Factor:
+    """One sampled FMU parameter: `name=kind:args` as on the command line (see the module docstring)."""
+    name: str
+    kind: str                  # uniform | normal | int | seed | choice
+    args: tuple = ()           # (lo, hi) | (mu, sigma) | (lo, hi) | () | (value text, ...)
+
+    @classmethod
+    def parse(cls, text: str) -> "Factor":
+        name, eq, spec = text.partition("=")
+        name, spec = name.strip(), spec.strip()
+        if not eq or not name or not spec:
+            raise ValueError(f"factor {text!r}: write NAME=uniform:LO:HI, NAME=normal:MU:SIGMA, NAME=int:LO:HI, "
+                             "NAME=seed or NAME=choice:a,b,c")
+        kind, _, rest = spec.partition(":")
+        kind = kind.strip().lower()
+
+        def numbers(conv, n):
+            parts = rest.split(":")
+            if len(parts) != n:
+                raise ValueError(f"factor {text!r}: {kind} takes {n} numbers separated by ':'")
+            try:
+                vals = tuple(conv(p.strip()) for p in parts)
+            except ValueError:
+                raise ValueError(f"factor {text!r}: {rest!r} are not {n} {conv.__name__} numbers") from None
+            if conv is float and not all(math.isfinite(v) for v in vals):
+                raise ValueError(f"factor {text!r}: the numbers must be finite")
+            return vals
+
+        if kind == "uniform":
+            lo, hi = numbers(float, 2)
+            if not lo <= hi:
+                raise ValueError(f"factor {text!r}: uniform needs LO <= HI")
+            return cls(name, kind, (lo, hi))
+        if kind == "normal":
+            mu, sigma = numbers(float, 2)
+            if not sigma >= 0:
+                raise ValueError(f"factor {text!r}: normal needs SIGMA >= 0")
+            return cls(name, kind, (mu, sigma))
+        if kind == "int":
+            lo, hi = numbers(int, 2)
+            if not lo <= hi:
+                raise ValueError(f"factor {text!r}: int needs LO <= HI")
+            return cls(name, kind, (lo, hi))
+        if kind == "seed":
+            if rest:
+                raise ValueError(f"factor {text!r}: seed takes no arguments (its range is the parameter's)")
+            return cls(name, kind, ())
+        if kind == "choice":
+            values = tuple(v.strip() for v in rest.split(","))
+            if not rest or any(not v for v in values):
+                raise ValueError(f"factor {text!r}: choice needs a comma list of values")
+            return cls(name, kind, values)
+        raise ValueError(f"factor {text!r}: unknown distribution {kind!r} (uniform, normal, int, seed, choice)")
+
+    def text(self) -> str:
+        sep = "," if self.kind == "choice" else ":"
+        return f"{self.name}={self.kind}" + (":" + sep.join(str(a) for a in self.args) if self.args else "")
+
+
+@dataclasses.dataclass(frozen=True)
+class ParamInfo:
+    """What the modelDescription declares about one parameter."""
+    name: str
+    type: str                          # Real | Integer | Boolean | Enumeration
+    min: float | None = None
+    max: float | None = None
+    items: tuple[tuple[str, int], ...] = ()   # Enumeration: (name, value)
+
+
+def fmu_parameters(fmu_path: str | os.PathLike) -> dict[str, ParamInfo]:
+    """The FMU's parameters (causality parameter), from its modelDescription."""
+    from fmpy import read_model_description
+
+    md = read_model_description(str(fmu_path), validate=False)
+    out: dict[str, ParamInfo] = {}
+    for v in md.modelVariables:
+        if v.causality != "parameter":
+            continue
+        conv = float if v.type == "Real" else int
+        lo = conv(v.min) if v.min is not None else None
+        hi = conv(v.max) if v.max is not None else None
+        items: tuple[tuple[str, int], ...] = ()
+        if v.type == "Enumeration" and v.declaredType is not None:
+            items = tuple((i.name, int(i.value)) for i in v.declaredType.items)
+            if lo is None and items:
+                lo = min(val for _, val in items)
+            if hi is None and items:
+                hi = max(val for _, val in items)
+        out[v.name] = ParamInfo(v.name, v.type, lo, hi, items)
+    return out
+
+
+@dataclasses.dataclass(frozen=True)
+class _Resolved:
+    """A factor checked against its parameter: how to draw it and its value in the FMU's type."""
+    factor: Factor
+    info: ParamInfo
+    values: tuple = ()        # choice: the values, converted
+    lo: float = 0.0
+    hi: float = 0.0
+
+
+def _in_range(info: ParamInfo, value: float) -> bool:
+    if info.type == "Enumeration" and info.items:
+        return int(value) in {v for _, v in info.items}
+    return (info.min is None or value >= info.min) and (info.max is None or value <= info.max)
+
+
+def _range_text(info: ParamInfo) -> str:
+    if info.type == "Enumeration" and info.items:
+        return "one of the items " + ", ".join(f"{n} ({v})" for n, v in info.items)
+    lo = "-inf" if info.min is None else repr(info.min)
+    hi = "+inf" if info.max is None else repr(info.max)
+    return f"[{lo}, {hi}] (the modelDescription's min/max)"
+
+
+def _convert(info: ParamInfo, text: str, factor: Factor) -> Any:
+    where = f"factor {factor.text()!r}: value {text!r}"
+    if info.type == "Real":
+        try:
+            v = float(text)
+        except ValueError:
+            raise ValueError(f"{where} is not a number (parameter {info.name} is a Real)") from None
+        if not math.isfinite(v):
+            raise ValueError(f"{where} is not finite")
+        return v
+    if info.type == "Boolean":
+        t = text.lower()
+        if t in ("true", "1"):
+            return True
+        if t in ("false", "0"):
+            return False
+        raise ValueError(f"{where}: parameter {info.name} is a Boolean (true, false, 1, 0)")
+    if info.type == "Enumeration":
+        for n, val in info.items:
+            if text == n:
+                return val
+    try:
+        return int(text)
+    except ValueError:
+        kind = "an Enumeration item name or value" if info.type == "Enumeration" else "a whole number"
+        raise ValueError(f"{where}: parameter {info.name} is an {info.type} ({kind})") from None
+
+
+def resolve_factors(factors: Sequence[Factor], params: dict[str, ParamInfo]) -> list[_Resolved]:
+    """Check every factor against the FMU's parameters (name, type, declared range); ValueError
+    naming the factor otherwise."""
+    out: list[_Resolved] = []
+    seen: set[str] = set()
+    for f in factors:
+        if f.name in seen:
+            raise ValueError(f"factor {f.text()!r}: {f.name} is sampled twice")
+        seen.add(f.name)
+        if f.name in NOT_FACTORS:
+            raise ValueError(f"factor {f.text()!r}: {f.name} is not a factor (set by {NOT_FACTORS[f.name]})")
+        info = params.get(f.name)
+        if info is None:
+            close = sorted(n for n in params if f.name.lower() in n.lower() or n.lower() in f.name.lower())
+            hint = f"; similar: {', '.join(close[:8])}" if close else ""
+            raise ValueError(f"factor {f.text()!r}: the FMU has no parameter named {f.name!r}{hint} "
+                             f"({len(params)} parameters in its modelDescription)")
+        if f.kind in ("uniform", "normal") and info.type != "Real":
+            raise ValueError(f"factor {f.text()!r}: {f.kind} draws a Real, but {f.name} is an {info.type} "
+                             "(use int:LO:HI or choice:...)")
+        if f.kind in ("int", "seed") and info.type not in ("Integer", "Enumeration"):
+            raise ValueError(f"factor {f.text()!r}: {f.kind} draws a whole number, but {f.name} is a {info.type}")
+        r = _Resolved(f, info)
+        if f.kind == "choice":
+            values = tuple(_convert(info, a, f) for a in f.args)
+            bad = [a for a, v in zip(f.args, values) if not _in_range(info, v)]
+            if bad:
+                raise ValueError(f"factor {f.text()!r}: {', '.join(bad)} outside {f.name}'s range {_range_text(info)}")
+            r = dataclasses.replace(r, values=values)
+        elif f.kind == "seed":
+            lo = SEED_RANGE[0] if info.min is None else int(info.min)
+            hi = SEED_RANGE[1] if info.max is None else int(info.max)
+            r = dataclasses.replace(r, lo=lo, hi=hi)
+        else:
+            lo, hi = f.args
+            if f.kind != "normal":
+                for v in (lo, hi):
+                    if not _in_range(info, v):
+                        raise ValueError(f"factor {f.text()!r}: {v!r} outside {f.name}'s range {_range_text(info)}")
+                if f.kind == "int" and info.type == "Enumeration":
+                    bad = [v for v in range(lo, hi + 1) if not _in_range(info, v)]
+                    if bad:
+                        raise ValueError(f"factor {f.text()!r}: {bad[0]} outside {f.name}'s range {_range_text(info)}")
+            r = dataclasses.replace(r, lo=lo, hi=hi)
+        out.append(r)
+    return out
+
+
+def _draw(r: _Resolved, rng: np.random.Generator) -> Any:
+    k = r.factor.kind
+    if k == "uniform":
+        return float(rng.uniform(r.lo, r.hi))
+    if k == "normal":
+        return float(rng.normal(r.lo, r.hi))
+    if k in ("int", "seed"):
+        return int(rng.integers(r.lo, r.hi + 1))
+    return r.values[int(rng.integers(len(r.values)))]
 
 
 # --- configuration and sampling ---------------------------------------------------------------------
@@ -114,9 +342,10 @@ class StudyConfig:
     methods: tuple[int, ...] = (1, 2, 3)
     seed: int = 1
     duration: float = 60.0
-    output_interval: float = 0.01
+    output_interval: float = DEFAULT_STEP   # the communication step (the metrics do not depend on it)
     ez_limit: float = EZ_LIMIT
     fmu: str = str(DEFAULT_FMU)
+    factors: tuple[Factor, ...] = ()
 
     def __post_init__(self):
         if self.runs < 0:
@@ -130,15 +359,19 @@ class StudyConfig:
         communication_steps(self.duration, self.output_interval)  # validates both
         if not self.ez_limit > 0:
             raise ValueError(f"ez_limit = {self.ez_limit} must be > 0")
+        object.__setattr__(self, "factors", tuple(Factor.parse(f) if isinstance(f, str) else f
+                                                  for f in self.factors))
 
 
 @dataclasses.dataclass(frozen=True)
 class Sample:
-    """The random factors of one run (true plant = nominal * factor)."""
+    """The random factors of one run (true plant = nominal * factor), and the values of the
+    --factor parameters, in their order."""
     run: int
     mass_factor: float
     ixy_factor: float
     iz_factor: float
+    params: tuple[tuple[str, Any], ...] = ()
 
 
 def run_rng(seed: int, run: int) -> np.random.Generator:
@@ -146,16 +379,32 @@ def run_rng(seed: int, run: int) -> np.random.Generator:
     return np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed, spawn_key=(run,))))
 
 
-def sample_runs(runs: int, mass_spread: float, inertia_spread: float, seed: int) -> list[Sample]:
-    """The study's samples, run 0..runs-1 (see the module docstring for the distribution)."""
+def sample_runs(runs: int, mass_spread: float, inertia_spread: float, seed: int,
+                factors: Sequence[Factor] = (), params: dict[str, ParamInfo] | None = None) -> list[Sample]:
+    """The study's samples, run 0..runs-1 (see the module docstring for the distribution).
+    `factors` need the FMU's parameters (`fmu_parameters`) to be checked and drawn."""
+    resolved = resolve_factors(factors, params or {}) if factors else []
     out = []
     for i in range(runs):
         rng = run_rng(seed, i)
         mass = float(rng.uniform(1.0 - mass_spread, 1.0 + mass_spread))
         ixy = float(rng.uniform(1.0 - inertia_spread, 1.0 + inertia_spread))
         iz = float(rng.uniform(1.0 - inertia_spread, 1.0 + inertia_spread))
-        out.append(Sample(i, mass, ixy, iz))
+        drawn = []
+        for r in resolved:
+            v = _draw(r, rng)
+            if not _in_range(r.info, v):
+                raise ValueError(f"factor {r.factor.text()!r}: run {i} drew {v!r}, outside {r.info.name}'s range "
+                                 f"{_range_text(r.info)}; narrow the distribution")
+            drawn.append((r.info.name, v))
+        out.append(Sample(i, mass, ixy, iz, tuple(drawn)))
     return out
+
+
+def columns(factors: Sequence[Factor] = ()) -> tuple[str, ...]:
+    """runs.csv's columns: COLUMNS with the factor parameters after Iz."""
+    i = COLUMNS.index("Iz") + 1
+    return COLUMNS[:i] + tuple(f.name for f in factors) + COLUMNS[i:]
 
 
 def communication_steps(duration: float, output_interval: float) -> int:
@@ -165,7 +414,8 @@ def communication_steps(duration: float, output_interval: float) -> int:
         raise ValueError(f"duration = {duration} must be finite and > 0")
     n = round(duration / output_interval)
     if n < 1 or abs(n * output_interval - duration) > 1e-9 * duration:
-        raise ValueError(f"duration = {duration} s must be a whole multiple of the output interval {output_interval} s")
+        raise ValueError(f"duration = {duration} s must be a whole multiple of the communication step "
+                         f"(--output-interval) {output_interval} s")
     return n
 
 
@@ -223,16 +473,21 @@ class _LoadedFmu:
         unzipdir = extract(path, unzipdir=os.path.join(self.dir, "unzipped"))
         md = read_model_description(path, validate=False)
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
+        self.type = {v.name: v.type for v in md.modelVariables}
         self.start = {v.name: v.start for v in md.modelVariables if v.start is not None}
         self.control_period = float(self.start["control_period"])
+        missing = [n for n in FINAL if n not in self.vr]
+        if missing:
+            raise FmuError(f"{blob.name} lacks the outputs {', '.join(missing)} (an FMU older than this study: "
+                           "rebuild it with `cargo run --release -- package`)")
         # One library handle per process; every run instantiates and frees its own component.
         self.slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
                                modelIdentifier=md.coSimulation.modelIdentifier, instanceName="montecarlo")
         self.lock = threading.Lock()  # the slave object holds one component at a time
-        self.rec_vr = (ctypes.c_uint * len(RECORDED))(*[self.vr[n] for n in RECORDED])
-        # The per-step calls (fmi2DoStep, fmi2GetReal) through a PyDLL handle of the same library:
-        # they keep the GIL (a few microseconds each) instead of releasing and re-taking it twice per
-        # step, which in a dask worker, whose event-loop thread also wants the GIL, costs ~20 %.
+        self.final_vr = (ctypes.c_uint * len(FINAL))(*[self.vr[n] for n in FINAL])
+        # The per-step calls through a PyDLL handle of the same library: they keep the GIL instead of
+        # releasing and re-taking it around every call (in a dask worker, whose event-loop thread also
+        # wants the GIL, that cost ~20 % when a run took thousands of steps).
         lib = ctypes.PyDLL(self.slave.dll._name)
         self.do_step = lib.fmi2DoStep
         self.do_step.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int]
@@ -241,19 +496,32 @@ class _LoadedFmu:
         self.get_real.argtypes = [ctypes.c_void_p, ctypes.POINTER(ctypes.c_uint), ctypes.c_size_t,
                                   ctypes.POINTER(ctypes.c_double)]
         self.get_real.restype = ctypes.c_int
+        self.get_state = lib.fmi2GetFMUstate
+        self.get_state.argtypes = [ctypes.c_void_p, ctypes.POINTER(ctypes.c_void_p)]
+        self.get_state.restype = ctypes.c_int
+        self.set_state = lib.fmi2SetFMUstate
+        self.set_state.argtypes = [ctypes.c_void_p, ctypes.c_void_p]
+        self.set_state.restype = ctypes.c_int
+        self.free_state = lib.fmi2FreeFMUstate
+        self.free_state.argtypes = [ctypes.c_void_p, ctypes.POINTER(ctypes.c_void_p)]
+        self.free_state.restype = ctypes.c_int
 
     def nominal(self, name: str) -> float:
         return float(self.start[name])
 
-    def simulate(self, params: dict[str, float], method: int, duration: float, h: float
-                 ) -> tuple[np.ndarray, int, int | None, str]:
-        """Run one instance; returns (recorded rows, rows recorded, n_samples or None, error text)."""
+    def simulate(self, params: dict[str, Any], method: int, duration: float, h: float
+                 ) -> tuple[np.ndarray | None, float, int, str]:
+        """Run one instance in communication steps of h; returns (the FINAL outputs at the last good
+        communication point or None, its time t_end, successful doSteps, error text).
+
+        When a step fails (the plant diverged, the controller refused a sample), the instance is set
+        back to the FMU state saved at that step's start and stepped on one control period at a
+        time up to the failure, so t_end and the metrics are those of the last good control period."""
         from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                                fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2True)
         from fmpy import calloc, free
 
         n = communication_steps(duration, h)
-        rec = np.full((n + 1, len(RECORDED)), np.nan)
         messages: list[str] = []
 
         def logger(_env, _instance, status, _category, message):
@@ -271,44 +539,84 @@ class _LoadedFmu:
             pass
 
         s = self.slave
-        buf = (ctypes.c_double * len(RECORDED))()
-        nrec = 0
-        n_samples: int | None = None
+        buf = (ctypes.c_double * len(FINAL))()
+        final: np.ndarray | None = None
+        t_end = 0.0
+        steps = 0
         error = ""
+        state = ctypes.c_void_p()
         with self.lock:
             s.instantiate(callbacks=callbacks, loggingOn=False)
             component = s.component
+            do_step, get_real, vr, nvr = self.do_step, self.get_real, self.final_vr, len(FINAL)
             try:
-                names = list(params)
-                s.setReal([self.vr[k] for k in names], [params[k] for k in names])
+                by_type: dict[str, list[tuple[int, Any]]] = {}
+                for k, v in params.items():
+                    by_type.setdefault(self.type[k], []).append((self.vr[k], v))
+                for ty, pairs in by_type.items():
+                    refs, vals = [r for r, _ in pairs], [v for _, v in pairs]
+                    if ty == "Real":
+                        s.setReal(refs, [float(v) for v in vals])
+                    elif ty == "Boolean":
+                        s.setBoolean(refs, [bool(v) for v in vals])
+                    else:  # Integer, Enumeration
+                        s.setInteger(refs, [int(v) for v in vals])
                 s.setInteger([self.vr["method"]], [method])
                 s.setupExperiment(startTime=0.0, stopTime=duration)
                 s.enterInitializationMode()
                 s.exitInitializationMode()
-                s.fmi2GetReal(component, self.rec_vr, len(RECORDED), buf)
-                rec[0] = buf
-                nrec = 1
-                do_step, get_real, vr, nvr = self.do_step, self.get_real, self.rec_vr, len(RECORDED)
-                for k in range(1, n + 1):
-                    status = do_step(component, (k - 1) * h, h, fmi2True)
-                    if status > 1:  # fmi2Discard, fmi2Error, fmi2Fatal
-                        raise FmuError(f"fmi2DoStep failed with status {status}")
-                    status = get_real(component, vr, nvr, buf)
-                    if status > 1:
-                        raise FmuError(f"fmi2GetReal failed with status {status}")
-                    rec[k] = buf
-                    nrec = k + 1
-                if not np.all(np.isfinite(rec)):
+                t = 0.0
+                for k in range(n):
+                    if self.get_state(component, ctypes.byref(state)) > 1:
+                        raise FmuError("fmi2GetFMUstate failed")
+                    if do_step(component, t, h, fmi2True) > 1:  # fmi2Discard, fmi2Error, fmi2Fatal
+                        t_end, steps, final = self._refine(component, state, t, h, steps, messages)
+                        raise FmuError("fmi2DoStep failed")
+                    steps += 1
+                    t = (k + 1) * h
+                if get_real(component, vr, nvr, buf) > 1:
+                    raise FmuError("fmi2GetReal failed")
+                final = np.array(buf)
+                t_end = t
+                if not np.all(np.isfinite(final)):
+                    final = None
                     raise FmuError("non-finite output")
-                n_samples = int(s.getReal([self.vr["n_samples"]])[0])
                 s.terminate()
             except Exception as e:  # the FMU refused a value or a step: the run diverged
                 detail = "; ".join(messages[-3:])
                 error = f"{type(e).__name__}: {e}" + (f" [{detail}]" if detail else "")
             finally:
+                if state:
+                    self.free_state(component, ctypes.byref(state))
                 s.fmi2FreeInstance(component)
                 s.component = None
-        return rec, nrec, n_samples, error
+        return final, t_end, steps, error
+
+    def _refine(self, component, state, t0: float, h: float, steps: int, messages: list[str]
+                ) -> tuple[float, int, np.ndarray | None]:
+        """After a failed step (t0, h): back to the state saved at t0, then one control period at a
+        time until the failure; (time, successful doSteps, FINAL outputs) at the last good one."""
+        from fmpy.fmi2 import fmi2True
+
+        buf = (ctypes.c_double * len(FINAL))()
+        if self.set_state(component, state) > 1:
+            return t0, steps, None
+        good: np.ndarray | None = None
+        t = t0
+        if self.get_real(component, self.final_vr, len(FINAL), buf) <= 1:
+            good = np.array(buf)
+        period = self.control_period
+        for j in range(round(h / period)):
+            if self.do_step(component, t, period, fmi2True) > 1:
+                break
+            steps += 1
+            t = t0 + (j + 1) * period
+            if self.get_real(component, self.final_vr, len(FINAL), buf) > 1:
+                break
+            good = np.array(buf)
+        if good is not None and not np.all(np.isfinite(good)):
+            good = None
+        return t, steps, good
 
 
 _FMUS: dict[str, _LoadedFmu] = {}
@@ -336,7 +644,8 @@ def _row_base(sample: Sample, method: int) -> dict[str, Any]:
     row: dict[str, Any] = {c: math.nan for c in COLUMNS}
     row.update(run=sample.run, method=method, method_name=METHODS.get(method, str(method)),
                mass_factor=sample.mass_factor, ixy_factor=sample.ixy_factor, iz_factor=sample.iz_factor,
-               status="ok", failed=0, failure_reason="", error="", n_samples=0, n_recorded=0)
+               status="ok", failed=0, failure_reason="", error="", n_samples=0, n_steps=0)
+    row.update(sample.params)
     return row
 
 
@@ -352,28 +661,26 @@ def simulate_run(blob: FmuBlob, sample: Sample, method: int, duration: float, ou
         "Iy": fmu.nominal("Iy") * sample.ixy_factor,
         "Iz": fmu.nominal("Iz") * sample.iz_factor,
     }
+    params.update(sample.params)
     row.update(params)
-    rec, nrec, n_samples, error = fmu.simulate(params, method, duration, output_interval)
+    final, t_end, steps, error = fmu.simulate(params, method, duration, output_interval)
     period = fmu.control_period
-    t_end = (nrec - 1) * output_interval if nrec else 0.0
-    row.update(t_end=t_end, n_recorded=nrec,
-               n_samples=n_samples if n_samples is not None else (round(t_end / period) + 1 if nrec else 0))
-    if nrec:
-        r = rec[:nrec]
+    row.update(t_end=t_end, n_steps=steps)
+    if final is not None:
+        n_samples = int(final[_COL["n_samples"]])
+        row["n_samples"] = n_samples
         for a in "xyz":
-            e = r[:, _COL[f"{a}_d"]] - r[:, _COL[a]]
-            row[f"rms_e{a}"] = float(np.sqrt(np.mean(e * e)))
-            row[f"max_abs_e{a}"] = float(np.max(np.abs(e)))
-            ise = float(r[-1, _COL[f"ise_{a}"]])
+            ise = float(final[_COL[f"ise_{a}"]])
             row[f"ise_{a}"] = ise
-            row[f"rms_e{a}_ise"] = math.sqrt(ise / (row["n_samples"] * period))
-        row["min_z"] = float(np.min(r[:, _COL["z"]]))
+            row[f"rms_e{a}"] = row[f"rms_e{a}_ise"] = math.sqrt(ise / (n_samples * period))
+            row[f"max_abs_e{a}"] = float(final[_COL[f"max_abs_e{a}"]])
+        row["min_z"] = float(final[_COL["min_z"]])
         for i in range(1, 5):
-            tv = float(r[-1, _COL[f"tv_U{i}"]])
+            tv = float(final[_COL[f"tv_U{i}"]])
             row[f"tv_U{i}"] = tv
             row[f"tv_U{i}_per_s"] = tv / t_end if t_end > 0 else math.nan
         for g in ("c_z", "eps_z", "c_psi", "eps_psi"):
-            row[g] = float(r[-1, _COL[g]])
+            row[g] = float(final[_COL[g]])
     if error:
         row.update(status="fmu_error", failed=1, failure_reason="fmu_error", error=error)
     elif not row["max_abs_ez"] <= ez_limit:
@@ -392,7 +699,8 @@ def task_error_row(sample: Sample, method: int, exc: BaseException, worker_died:
         n = getattr(exc, "allowed_failures", None)
         times = f"{n + 1} times" if isinstance(n, int) else "repeatedly"
         what = (f"run {sample.run} ({METHODS.get(method, method)}, mass_factor {sample.mass_factor!r}, "
-                f"ixy_factor {sample.ixy_factor!r}, iz_factor {sample.iz_factor!r})")
+                f"ixy_factor {sample.ixy_factor!r}, iz_factor {sample.iz_factor!r}"
+                + "".join(f", {k} {v!r}" for k, v in sample.params) + ")")
         if alone:
             error = (f"worker died: {what} killed the worker process running it {times}, run alone "
                      f"(no other run of the study on the cluster) [{error}]")
@@ -492,7 +800,9 @@ def run_study(config: StudyConfig, *, serial: bool = False, scheduler: str | Non
     cluster, used as it is) or an embedded LocalCluster(n_workers=workers, threads_per_worker=1,
     processes=True). `samples` replaces the drawn ones (e.g. a chosen mass factor)."""
     if samples is None:
-        samples = sample_runs(config.runs, config.mass_spread, config.inertia_spread, config.seed)
+        params = fmu_parameters(config.fmu) if config.factors else None
+        samples = sample_runs(config.runs, config.mass_spread, config.inertia_spread, config.seed,
+                              config.factors, params)
     blob = FmuBlob.from_path(config.fmu)
     tasks = [(s, m) for s in samples for m in config.methods]
     kw = dict(duration=config.duration, output_interval=config.output_interval, ez_limit=config.ez_limit)
@@ -635,20 +945,33 @@ def _cell(v: Any) -> str:
     return str(v)
 
 
-def write_runs_csv(rows: Sequence[dict[str, Any]], path: Path) -> None:
+def write_runs_csv(rows: Sequence[dict[str, Any]], path: Path, cols: Sequence[str] = COLUMNS) -> None:
     with open(path, "w", newline="") as f:
         w = csv.writer(f, lineterminator="\n")
-        w.writerow(COLUMNS)
+        w.writerow(cols)
         for r in rows:
-            w.writerow([_cell(r[c]) for c in COLUMNS])
+            w.writerow([_cell(r.get(c, math.nan)) for c in cols])
 
 
 def read_runs_csv(path: Path) -> list[dict[str, Any]]:
-    ints = {"run", "method", "failed", "n_samples", "n_recorded"}
+    ints = {"run", "method", "failed", "n_samples", "n_steps"}
     strs = {"method_name", "status", "failure_reason", "error"}
+    known = set(COLUMNS)
+
+    def value(k: str, v: str) -> Any:
+        if k in ints:
+            return int(v)
+        if k in strs:
+            return v
+        if k not in known and v in ("True", "False"):  # a Boolean factor
+            return v == "True"
+        if k not in known and re.fullmatch(r"-?[0-9]+", v):  # an Integer or Enumeration factor
+            return int(v)
+        return float(v)
+
     with open(path, newline="") as f:
         rd = csv.DictReader(f)
-        return [{k: (int(v) if k in ints else v if k in strs else float(v)) for k, v in r.items()} for r in rd]
+        return [{k: value(k, v) for k, v in r.items()} for r in rd]
 
 
 def _json_safe(x: Any) -> Any:
@@ -669,9 +992,9 @@ def summary_markdown(result: StudyResult, summary: dict[str, Any]) -> str:
         f"- true plant: m = m0 * U[{1 - c.mass_spread:g}, {1 + c.mass_spread:g}], "
         f"Ix = Ix0 * f, Iy = Iy0 * f, Iz = Iz0 * f_z with f, f_z ~ U[{1 - c.inertia_spread:g}, "
         f"{1 + c.inertia_spread:g}] independently; controller: nominal model",
-        f"- scenario: {c.duration:g} s, output interval {c.output_interval:g} s (control period: "
-        "the FMU's, 1 ms); RMS/max/min columns are sampled at the output interval, *_ise and tv_* "
-        "are exact over every control period",
+        *([f"- factors, drawn after those in this order: {', '.join(f.text() for f in c.factors)}"] if c.factors else []),
+        f"- scenario: {c.duration:g} s in communication steps of {c.output_interval:g} s (control period: "
+        "the FMU's, 1 ms); every metric is the FMU's running one, exact over every control period",
         f"- failure: FMU error (divergence), task error (no result, e.g. the run killed its worker) or "
         f"max |e_z| > {c.ez_limit:g} m",
         f"- executor: {result.executor}; wall {result.wall_s:.1f} s ({result.runs_per_s:.1f} runs/s; "
@@ -699,12 +1022,13 @@ def write_outputs(result: StudyResult, out_dir: str | os.PathLike, plots: bool =
     files: dict[str, Path] = {}
     summary = summarize(result.rows, result.config.methods)
 
+    cols = columns(result.config.factors)
     files["runs.csv"] = out / "runs.csv"
-    write_runs_csv(result.rows, files["runs.csv"])
+    write_runs_csv(result.rows, files["runs.csv"], cols)
     try:
         import pyarrow as pa  # optional
         import pyarrow.parquet as pq
-        table = pa.table({c: [r[c] for r in result.rows] for c in COLUMNS})
+        table = pa.table({c: [r.get(c, math.nan) for r in result.rows] for c in cols})
         files["runs.parquet"] = out / "runs.parquet"
         pq.write_table(table, files["runs.parquet"])
     except ImportError:
@@ -729,7 +1053,8 @@ def write_outputs(result: StudyResult, out_dir: str | os.PathLike, plots: bool =
         "executor": result.executor, "wall_s": result.wall_s, "startup_s": result.startup_s,
         "runs_per_s": result.runs_per_s, "tasks": len(result.rows),
         "sampling": "run i: Generator(PCG64(SeedSequence(seed, spawn_key=(i,)))); "
-                    "mass_factor, ixy_factor, iz_factor = three uniform draws in this order",
+                    "mass_factor, ixy_factor, iz_factor = three uniform draws in this order, then one draw "
+                    "per factor in config.factors' order",
     }), indent=1) + "\n")
     if plots:
         from quadrotor_fmu import plots as plotting
@@ -743,7 +1068,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="python -m quadrotor_fmu.montecarlo",
         description="Monte Carlo robustness study of QuadrotorClosedLoop.fmu over sampled true-plant mass and "
-                    "inertia (controller keeps its nominal model), on dask.distributed.")
+                    "inertia (controller keeps its nominal model) and any other FMU parameter (--factor), on "
+                    "dask.distributed.")
     p.add_argument("--runs", type=int, default=1000, help="number of sampled plants (default 1000)")
     p.add_argument("--mass-spread", type=float, default=0.2, help="mass factor ~ U[1-s, 1+s] (default 0.2)")
     p.add_argument("--inertia-spread", type=float, default=0.2,
@@ -758,8 +1084,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, default=2, help="worker processes of the embedded LocalCluster (default 2)")
     p.add_argument("--serial", action="store_true", help="run in this process without dask")
     p.add_argument("--duration", type=float, default=60.0, help="simulated time per run in s (default 60)")
-    p.add_argument("--output-interval", type=float, default=0.01,
-                   help="communication step = recording interval in s (default 0.01)")
+    p.add_argument("--output-interval", "--step", dest="output_interval", type=float, default=DEFAULT_STEP,
+                   help=f"communication step in s (default {DEFAULT_STEP:g}); the metrics are the FMU's, exact over "
+                        "every control period whatever the step; a smaller step only costs more Python calls")
+    p.add_argument("--factor", action="append", default=[], metavar="NAME=DIST",
+                   help="also sample the FMU parameter NAME (repeatable; drawn after the mass and inertia factors, "
+                        "in the order given): uniform:LO:HI, normal:MU:SIGMA, int:LO:HI, seed, choice:a,b,c")
     p.add_argument("--ez-limit", type=float, default=EZ_LIMIT,
                    help=f"a run with max |e_z| above this (m) is a failure (default {EZ_LIMIT})")
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
@@ -773,15 +1103,21 @@ def main(argv: Sequence[str] | None = None) -> int:
         config = StudyConfig(runs=args.runs, mass_spread=args.mass_spread, inertia_spread=args.inertia_spread,
                              methods=parse_methods(args.methods), seed=args.seed, duration=args.duration,
                              output_interval=args.output_interval, ez_limit=args.ez_limit,
-                             fmu=str(Path(args.fmu).resolve()))
+                             fmu=str(Path(args.fmu).resolve()), factors=tuple(args.factor))
     except ValueError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     if not Path(config.fmu).is_file():
         print(f"error: {config.fmu} not found: build it with `cargo run --release -- package`", file=sys.stderr)
         return 2
+    try:  # every factor against the FMU's parameters, and every draw in range, before any run
+        samples = sample_runs(config.runs, config.mass_spread, config.inertia_spread, config.seed,
+                              config.factors, fmu_parameters(config.fmu) if config.factors else None)
+    except ValueError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     result = run_study(config, serial=args.serial, scheduler=args.scheduler, workers=args.workers,
-                       progress=not args.quiet)
+                       progress=not args.quiet, samples=samples)
     files = write_outputs(result, args.out, plots=not args.no_plots)
     summary = summarize(result.rows, config.methods)
     n = len(result.rows)
@@ -790,7 +1126,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     for name, e in summary.items():
         rz = e["metrics"]["rms_ez"]
         print(f"  {name:12s} failures {e['failures']}/{e['runs']} ({100 * e['failure_rate']:.1f} %), "
-              f"RMS e_z p50 {rz['p50']:.3g} m, p95 {rz['p95']:.3g} m (sampled at {config.output_interval:g} s)")
+              f"RMS e_z p50 {rz['p50']:.3g} m, p95 {rz['p95']:.3g} m (exact, every control period)")
     errors = [r for r in result.rows if r["status"] == "task_error"]
     if errors:
         print(f"warning: {len(errors)} run(s) without a result (status task_error in runs.csv):", file=sys.stderr)

@@ -33,7 +33,7 @@ from quadrotor_fmu import montecarlo as mc  # noqa: E402
 
 CLOSED_LOOP_FMU = FMU_DIR / "QuadrotorClosedLoop.fmu"
 SMALL = dict(runs=4, mass_spread=0.2, inertia_spread=0.2, methods=(2, 3), seed=5, duration=2.0,
-             output_interval=0.01)
+             output_interval=1.0)
 TARGET = (1, 2)  # (run, method) of the task that kills its worker
 DEADLINE_S = 90  # a hang fails the test (each study takes a few seconds)
 
@@ -140,7 +140,7 @@ def test_run_that_kills_its_worker_is_reported_and_the_rest_completes(config, se
                                    f"ixy_factor {sample.ixy_factor!r}, iz_factor {sample.iz_factor!r}) killed "
                                    f"the worker process running it {allowed + 1} times, run alone")
     assert "KilledWorker" in bad["error"] and "-run1-m2-alone" in bad["error"]
-    assert bad["mass_factor"] == sample.mass_factor and bad["n_recorded"] == 0
+    assert bad["mass_factor"] == sample.mass_factor and bad["n_steps"] == 0
     # every other run: the serial results, exactly (the CSV holds the exact doubles)
     assert exact(r for r in rows if (r["run"], r["method"]) != TARGET) == \
         exact(r for r in serial.rows if (r["run"], r["method"]) != TARGET)
