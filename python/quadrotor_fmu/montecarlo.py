@@ -48,12 +48,12 @@ k = 0..K (K: the last sample reached), exact whatever the communication step:
                                  died every time it ran it; `error` says which run and why).
     failed                       status != ok, or max_abs_ez > ez_limit (0.5 m by default).
 
-Execution: ``run_study`` runs the tasks (one per run and method) serially in this process, on an
+Execution: ``run_study`` runs the runs (one per sample and method) serially in this process, on an
 embedded dask LocalCluster (n_workers, threads_per_worker=1, processes=True), or on an existing
-cluster (``scheduler="tcp://HOST:8786"``). The FMU's bytes are sent to the cluster once (as a task,
+cluster (``scheduler="tcp://HOST:8786"``), ``batch`` runs (8) per dask task. The FMU's bytes are sent to the cluster once (as a task,
 so that a worker's death cannot lose them); each worker process writes and extracts them once
-(cached by SHA-256) and loads the shared library once (fmpy's FMU2Slave; the per-step calls go
-through a ctypes.PyDLL handle of the same library, which keeps the GIL); every task instantiates,
+(cached by SHA-256) and loads the shared library once (fmpy's FMU2Slave; fmi2DoStep goes through a
+ctypes.CDLL handle, which releases the GIL during the step); every task instantiates,
 runs and frees its own FMU instance. Results are sorted by (run, method), so the table does not
 depend on the execution order: a dask study equals a serial one exactly.
 A worker process that dies is restarted (by its nanny) and its runs go elsewhere; a run that kills
@@ -117,8 +117,11 @@ SUMMARY_METRICS = (
     "tv_U1_per_s", "tv_U2_per_s", "tv_U3_per_s", "tv_U4_per_s", "c_z", "eps_z", "c_psi", "eps_psi",
 )
 PERCENTILES = (5, 50, 95)
-# At most this many runs that dask gave up with KilledWorker are run again alone (see _run_dask).
+# At most this many batches that dask gave up with KilledWorker have their runs run again alone
+# (see _run_dask).
 KILLED_RERUNS = 8
+# Runs per dask task (the last batch may be smaller).
+BATCH = 8
 # Parameters that are not factors: set from the spreads, from --methods, or relied on as the
 # FMU's default (the RMS divides by it).
 NOT_FACTORS = {"m": "--mass-spread", "Ix": "--inertia-spread", "Iy": "--inertia-spread",
@@ -485,11 +488,11 @@ class _LoadedFmu:
                                modelIdentifier=md.coSimulation.modelIdentifier, instanceName="montecarlo")
         self.lock = threading.Lock()  # the slave object holds one component at a time
         self.final_vr = (ctypes.c_uint * len(FINAL))(*[self.vr[n] for n in FINAL])
-        # The per-step calls through a PyDLL handle of the same library: they keep the GIL instead of
-        # releasing and re-taking it around every call (in a dask worker, whose event-loop thread also
-        # wants the GIL, that cost ~20 % when a run took thousands of steps).
+        # fmi2DoStep through a CDLL handle: it releases the GIL for the step (tens of ms at 1 s steps),
+        # so that a dask worker's event loop (heartbeats, results, the next tasks) runs meanwhile. The
+        # short calls through a PyDLL handle of the same library, which keeps the GIL.
         lib = ctypes.PyDLL(self.slave.dll._name)
-        self.do_step = lib.fmi2DoStep
+        self.do_step = ctypes.CDLL(self.slave.dll._name).fmi2DoStep
         self.do_step.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int]
         self.do_step.restype = ctypes.c_int
         self.get_real = lib.fmi2GetReal
@@ -706,7 +709,7 @@ def task_error_row(sample: Sample, method: int, exc: BaseException, worker_died:
                      f"(no other run of the study on the cluster) [{error}]")
         else:
             error = (f"worker died: the worker process running {what} died, {times}; not run again alone "
-                     f"(more than {KILLED_RERUNS} runs lost their workers) [{error}]")
+                     f"(more than {KILLED_RERUNS} batches of runs lost their workers) [{error}]")
     row.update(status="task_error", failed=1, failure_reason="task_error", error=error)
     return row
 
@@ -720,7 +723,29 @@ def _run_task(sample: Sample, method: int, *, blob: FmuBlob, duration: float, ou
               ez_limit: float) -> dict[str, Any]:
     # run_study looks this up by name when it submits; tests/python/test_montecarlo_errors.py
     # replaces it (monkeypatch) with a task that kills its worker process.
-    return simulate_run(blob, sample, method, duration, output_interval, ez_limit)
+    wall, cpu = time.perf_counter(), time.thread_time()
+    row = simulate_run(blob, sample, method, duration, output_interval, ez_limit)
+    # The task's own cost, for study.json (taken out of the row before it is kept: runs.csv must
+    # not depend on timing).
+    row[_TASK_TIME] = (time.perf_counter() - wall, time.thread_time() - cpu)
+    return row
+
+
+_TASK_TIME = "_task_wall_cpu_s"
+
+
+def _run_batch(pairs: Sequence[tuple[Sample, int]], *, task: Callable[..., dict[str, Any]],
+               **kw: Any) -> list[dict[str, Any]]:
+    """The dask task: several runs one after the other (one dask task per run costs the scheduler,
+    the client and the worker several ms of CPU each, a third of a run's own cost). A run that
+    raises gives its task_error row; the others are not affected."""
+    rows = []
+    for s, m in pairs:
+        try:
+            rows.append(task(s, m, **kw))
+        except Exception as e:
+            rows.append(task_error_row(s, m, e))
+    return rows
 
 
 # --- progress ----------------------------------------------------------------------------------------
@@ -776,6 +801,8 @@ class StudyResult:
     executor: str
     fmu_sha256: str
     startup_s: float = 0.0  # starting/connecting the cluster
+    task_wall_s: float = 0.0  # the tasks' own time, summed (in the workers: from start to return)
+    task_cpu_s: float = 0.0   # their CPU time (thread_time), summed; below task_wall_s on a busy machine
 
     @property
     def runs_per_s(self) -> float:
@@ -793,12 +820,15 @@ def _package_zip(directory: str) -> str:
 
 def run_study(config: StudyConfig, *, serial: bool = False, scheduler: str | None = None,
               workers: int = 2, samples: Sequence[Sample] | None = None, progress: bool = False,
-              on_row: Callable[[dict[str, Any]], None] | None = None) -> StudyResult:
+              on_row: Callable[[dict[str, Any]], None] | None = None, batch: int = BATCH) -> StudyResult:
     """Run every (sample, method) of the study; rows sorted by (run, method).
 
     serial=True: in this process, no dask. Else on dask.distributed: `scheduler` (an existing
     cluster, used as it is) or an embedded LocalCluster(n_workers=workers, threads_per_worker=1,
-    processes=True). `samples` replaces the drawn ones (e.g. a chosen mass factor)."""
+    processes=True), `batch` runs per dask task. `samples` replaces the drawn ones (e.g. a chosen
+    mass factor)."""
+    if batch < 1:
+        raise ValueError(f"batch = {batch} must be >= 1")
     if samples is None:
         params = fmu_parameters(config.fmu) if config.factors else None
         samples = sample_runs(config.runs, config.mass_spread, config.inertia_spread, config.seed,
@@ -810,27 +840,31 @@ def run_study(config: StudyConfig, *, serial: bool = False, scheduler: str | Non
     rows: list[dict[str, Any]] = []
 
     def take(row: dict[str, Any]) -> None:
+        w, c = row.pop(_TASK_TIME, (0.0, 0.0))
+        timing["task_wall_s"] += w
+        timing["task_cpu_s"] += c
         rows.append(row)
         bar.update(bool(row["failed"]))
         if on_row is not None:
             on_row(row)
 
-    timing = {"t0": time.perf_counter(), "startup_s": 0.0}
+    timing = {"t0": time.perf_counter(), "startup_s": 0.0, "task_wall_s": 0.0, "task_cpu_s": 0.0}
     try:
         if serial:
             executor = "serial"
             for s, m in tasks:
                 take(_run_task(s, m, blob=blob, **kw))
         else:
-            executor = _run_dask(tasks, blob, kw, scheduler, workers, take, timing)
+            executor = _run_dask(tasks, blob, kw, scheduler, workers, take, timing, batch)
     finally:
         bar.close()
     wall = time.perf_counter() - timing["t0"]
     rows.sort(key=lambda r: (r["run"], r["method"]))
-    return StudyResult(config, rows, wall, executor, blob.sha256, timing["startup_s"])
+    return StudyResult(config, rows, wall, executor, blob.sha256, timing["startup_s"], timing["task_wall_s"],
+                       timing["task_cpu_s"])
 
 
-def _run_dask(tasks, blob, kw, scheduler, workers, take, timing) -> str:
+def _run_dask(tasks, blob, kw, scheduler, workers, take, timing, batch) -> str:
     from dask.distributed import Client, KilledWorker, LocalCluster, as_completed
 
     cluster = None
@@ -857,42 +891,46 @@ def _run_dask(tasks, blob, kw, scheduler, workers, take, timing) -> str:
         blob_future = client.submit(_fmu_bytes, blob, key=f"quadrotor-mc-fmu-{token}", pure=False)
         timing["t0"] = time.perf_counter()
         timing["startup_s"] = timing["t0"] - t_start
-        keys = [f"quadrotor-mc-{token}-run{s.run}-m{m}" for s, m in tasks]
-        futures = client.map(_run_task, [s for s, _ in tasks], [m for _, m in tasks], key=keys,
-                             blob=blob_future, pure=False, **kw)
-        which = {f.key: t for f, t in zip(futures, tasks)}
+        batches = [tasks[i:i + batch] for i in range(0, len(tasks), batch)]
+        keys = [f"quadrotor-mc-{token}-run{b[0][0].run}-m{b[0][1]}-x{len(b)}" for b in batches]
+        # The task function is looked up here, by name (tests replace it), and sent with the batches.
+        futures = client.map(_run_batch, batches, key=keys, task=_run_task, blob=blob_future, pure=False, **kw)
+        which = {f.key: b for f, b in zip(futures, batches)}
         killed = []
         for fut in as_completed(futures):
-            s, m = which[fut.key]
+            pairs = which[fut.key]
             try:
-                row = fut.result()
+                rows = fut.result()
             except KilledWorker as e:
-                killed.append((s, m, e))
+                killed.append((pairs, e))
                 fut.release()
                 continue
-            except Exception as e:  # the task raised (or dask cancelled it): a failed run, not a crash
-                row = task_error_row(s, m, e)
-            take(row)
+            except Exception as e:  # the task raised (or dask cancelled it): failed runs, not a crash
+                rows = [task_error_row(s, m, e) for s, m in pairs]
+            for row in rows:
+                take(row)
             fut.release()
-        # A worker process that dies (the run crashed it, or it was killed) is restarted by its nanny and
-        # its runs go to other workers; a run whose workers died allowed-failures + 1 times (3 + 1 by
-        # default) fails with KilledWorker. Dask charges a death to every run the worker held, the one it
-        # was running and those queued behind it, so each such run runs again alone: the ones that were
-        # only queued complete, and only a run that kills its worker by itself is reported (task_error).
-        for i, (s, m, e) in enumerate(killed):
-            if i >= KILLED_RERUNS:  # something kills every worker: no point in killing more
-                take(task_error_row(s, m, e, worker_died=True, alone=False))
-                continue
-            fut = client.submit(_run_task, s, m, key=f"quadrotor-mc-{token}-run{s.run}-m{m}-alone",
-                                blob=blob_future, pure=False, **kw)
-            try:
-                row = fut.result()
-            except KilledWorker as e:
-                row = task_error_row(s, m, e, worker_died=True)
-            except Exception as e:
-                row = task_error_row(s, m, e)
-            take(row)
-            fut.release()
+        # A worker process that dies (a run crashed it, or it was killed) is restarted by its nanny and
+        # its batches go to other workers; a batch whose workers died allowed-failures + 1 times (3 + 1 by
+        # default) fails with KilledWorker. Dask charges a death to every batch the worker held, the one it
+        # was running and those queued behind it, so each run of such a batch runs again alone: the ones
+        # that did not kill their worker complete, and only a run that kills its worker by itself is
+        # reported (task_error).
+        for i, (pairs, e) in enumerate(killed):
+            for s, m in pairs:
+                if i >= KILLED_RERUNS:  # something kills every worker: no point in killing more
+                    take(task_error_row(s, m, e, worker_died=True, alone=False))
+                    continue
+                fut = client.submit(_run_task, s, m, key=f"quadrotor-mc-{token}-run{s.run}-m{m}-alone",
+                                    blob=blob_future, pure=False, **kw)
+                try:
+                    row = fut.result()
+                except KilledWorker as e2:
+                    row = task_error_row(s, m, e2, worker_died=True)
+                except Exception as e2:
+                    row = task_error_row(s, m, e2)
+                take(row)
+                fut.release()
     finally:
         client.close()
         if cluster is not None:
@@ -1052,6 +1090,7 @@ def write_outputs(result: StudyResult, out_dir: str | os.PathLike, plots: bool =
         "config": dataclasses.asdict(result.config), "fmu_sha256": result.fmu_sha256,
         "executor": result.executor, "wall_s": result.wall_s, "startup_s": result.startup_s,
         "runs_per_s": result.runs_per_s, "tasks": len(result.rows),
+        "task_wall_s": result.task_wall_s, "task_cpu_s": result.task_cpu_s,
         "sampling": "run i: Generator(PCG64(SeedSequence(seed, spawn_key=(i,)))); "
                     "mass_factor, ixy_factor, iz_factor = three uniform draws in this order, then one draw "
                     "per factor in config.factors' order",
@@ -1083,6 +1122,8 @@ def build_parser() -> argparse.ArgumentParser:
                                                      "(default: an embedded LocalCluster)")
     p.add_argument("--workers", type=int, default=2, help="worker processes of the embedded LocalCluster (default 2)")
     p.add_argument("--serial", action="store_true", help="run in this process without dask")
+    p.add_argument("--batch", type=int, default=BATCH,
+                   help=f"runs per dask task (default {BATCH}; the results do not depend on it)")
     p.add_argument("--duration", type=float, default=60.0, help="simulated time per run in s (default 60)")
     p.add_argument("--output-interval", "--step", dest="output_interval", type=float, default=DEFAULT_STEP,
                    help=f"communication step in s (default {DEFAULT_STEP:g}); the metrics are the FMU's, exact over "
@@ -1116,8 +1157,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ValueError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
+    if args.batch < 1:
+        print(f"error: --batch {args.batch} must be >= 1", file=sys.stderr)
+        return 2
     result = run_study(config, serial=args.serial, scheduler=args.scheduler, workers=args.workers,
-                       progress=not args.quiet, samples=samples)
+                       progress=not args.quiet, samples=samples, batch=args.batch)
     files = write_outputs(result, args.out, plots=not args.no_plots)
     summary = summarize(result.rows, config.methods)
     n = len(result.rows)

@@ -100,9 +100,10 @@ def test_local_cluster_equals_serial_exactly(config, serial):
 
 
 def test_existing_scheduler_equals_serial_exactly(config, serial, cluster):
-    res = mc.run_study(config, scheduler=cluster.scheduler_address)
+    res = mc.run_study(config, scheduler=cluster.scheduler_address, batch=5)  # batches of 5, 5 and 2 runs
     assert res.executor == f"dask {cluster.scheduler_address}"
     assert exact(res.rows) == exact(serial.rows)
+    assert 0 < res.task_cpu_s <= res.task_wall_s * 1.05  # the tasks' own time, summed (study.json)
     # each worker process that ran tasks extracted the FMU once (cached by its SHA-256), in its own folder
     from dask.distributed import Client
 
@@ -378,6 +379,8 @@ def test_command_line_writes_outputs(config, tmp_path):
     assert set(summary) == {"two_smc", "improved_bp"} and summary["improved_bp"]["runs"] == 4
     study = json.loads((out / "study.json").read_text())
     assert study["config"]["seed"] == 3 and len(study["fmu_sha256"]) == 64
+    assert study["task_wall_s"] > 0 and study["task_cpu_s"] > 0  # the tasks' own time, not in runs.csv
+    assert not any(k.startswith("_") for k in rows[0])
     assert "| improved_bp | rms_ez |" in (out / "summary.md").read_text()
     assert (out / "summary.csv").read_text().startswith("method,runs,failures,failure_rate")
     figures = sorted(p.name for p in out.iterdir() if p.suffix in (".png", ".svg"))
