@@ -95,7 +95,7 @@ def main(argv=None):
             return fmu.getReal(outs)
 
         rows.append(("QuadrotorClosedLoop, FMU2Slave, one 60 s doStep", best(one_step, a.repeat)))
-        rows.append(("QuadrotorClosedLoop, FMU2Slave, 6000 x 10 ms doSteps + 39 outputs read each", best(ten_ms, a.repeat)))
+        rows.append(("QuadrotorClosedLoop, FMU2Slave, 6000 x 10 ms doSteps + all outputs read each", best(ten_ms, a.repeat)))
     finally:
         fmu.terminate()
         fmu.freeInstance()
