@@ -163,8 +163,13 @@ fn controller_direct() -> Routine<'static> {
 
 fn controller_fmu() -> Routine<'static> {
     let (r, x) = sample_at_15s();
-    // The 30 inputs in declaration order: the 12 measured states, then the reference.
-    let vrs: Vec<u32> = sc::VARIABLES.iter().filter(|v| v.causality == Causality::Input).map(|v| v.vr).collect();
+    // The 30 inputs the paper loop drives, in declaration order: the 12 measured states, then
+    // the reference (the body rates p q r are read only with rate_input = body_rates).
+    let vrs: Vec<u32> = sc::VARIABLES
+        .iter()
+        .filter(|v| v.causality == Causality::Input && !matches!(v.name, "p" | "q" | "r"))
+        .map(|v| v.vr)
+        .collect();
     let mut vals: Vec<f64> = x.iter().copied().collect();
     for part in [&r.x[..], &r.y[..], &r.z[..], &r.psi[..]] {
         vals.extend_from_slice(part);
