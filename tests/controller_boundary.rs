@@ -194,3 +194,63 @@ fn an_unusable_rotor_geometry_is_refused_naming_it() {
     let logs = log.lock().unwrap().clone();
     assert!(logs.iter().any(|m| m.contains("singular") && m.contains("rotor1_y = 0")), "{logs:?}");
 }
+
+/// The torques, thrusts, speeds and saturation flag are computed only when read (the paper loop
+/// reads none of them), yet they are always those of the current inputs and tuner state, whatever
+/// was read, set, stepped or restored before: compared bit for bit with a fresh instance that
+/// reads them at once.
+#[test]
+fn mixer_outputs_are_current_whatever_was_read_before() {
+    const PHYS: [u32; 12] = [
+        vr::tau_x,
+        vr::tau_y,
+        vr::tau_z,
+        vr::T1,
+        vr::T2,
+        vr::T3,
+        vr::T4,
+        vr::w1,
+        vr::w2,
+        vr::w3,
+        vr::w4,
+        vr::mixer_saturated,
+    ];
+    let bits = |v: Vec<f64>| v.into_iter().map(f64::to_bits).collect::<Vec<_>>();
+    let (x, r) = sample();
+    let mut x2 = x;
+    x2[2] += 0.05;
+    x2[3] -= 0.01;
+    // A fresh instance for inputs (x, r) after `steps` steps, reading the mixer outputs first.
+    let fresh = |x: &State, steps: usize| {
+        let (mut i, _) = controller();
+        start(&mut i);
+        for k in 0..steps {
+            set_inputs(&mut i, &sample().0, &sample().1);
+            assert_eq!(i.do_step(k as f64 * 1e-3, 1e-3), Status::Ok);
+        }
+        set_inputs(&mut i, x, &r);
+        bits(reals(&mut i, &PHYS))
+    };
+    let (mut i, _) = controller();
+    start(&mut i);
+    set_inputs(&mut i, &x, &r);
+    reals(&mut i, &U);
+    assert_eq!(bits(reals(&mut i, &PHYS)), fresh(&x, 0), "after a read of U alone");
+    // New inputs: U read first, then one mixer output with U in the same call, then all.
+    set_inputs(&mut i, &x2, &r);
+    reals(&mut i, &U);
+    let mixed = reals(&mut i, &[vr::U1, vr::w3]);
+    assert_eq!(mixed[1].to_bits(), fresh(&x2, 0)[9]);
+    assert_eq!(bits(reals(&mut i, &PHYS)), fresh(&x2, 0));
+    // A step (the tuner moves), an FMU state taken after a read of U only, new inputs, restore.
+    set_inputs(&mut i, &x, &r);
+    reals(&mut i, &U);
+    assert_eq!(i.do_step(0.0, 1e-3), Status::Ok);
+    set_inputs(&mut i, &x2, &r);
+    reals(&mut i, &U);
+    let saved = i.serialize();
+    set_inputs(&mut i, &x, &r);
+    assert_eq!(bits(reals(&mut i, &PHYS)), fresh(&x, 1), "after a step");
+    assert_eq!(i.deserialize(&saved), Status::Ok);
+    assert_eq!(bits(reals(&mut i, &PHYS)), fresh(&x2, 1), "after a restore");
+}

@@ -205,12 +205,20 @@ impl Model for SmcBpControllerFmu {
         let o = self.controller.output(&b.reference(&reference(v)), &x).map_err(|e| e.to_string())?;
         set_outputs(v, &o);
         (v.phi_d, v.theta_d) = b.desired_angles_out(o.phi_d, o.theta_d);
-        let phys = b.physical(o.u);
+        Ok(())
+    }
+
+    /// The torques, rotor thrusts and speeds: only when a host reads one of them (the paper
+    /// loop reads none).
+    const ON_DEMAND: std::ops::RangeInclusive<u32> = vr::tau_x..=vr::mixer_saturated;
+
+    /// The physical outputs of the U that [`Model::compute_outputs`] wrote.
+    fn compute_on_demand(&self, v: &mut Vars) {
+        let phys = self.boundary.physical([v.U1, v.U2, v.U3, v.U4]);
         [v.tau_x, v.tau_y, v.tau_z] = phys.torque_nm;
         [v.T1, v.T2, v.T3, v.T4] = phys.thrust_n;
         [v.w1, v.w2, v.w3, v.w4] = phys.speed_rad_s;
         v.mixer_saturated = if phys.mixer_saturated { 1.0 } else { 0.0 };
-        Ok(())
     }
 
     /// The tuning step on the sample at the step's start (docs/equations.md §5): G_k -> G_k+1.

@@ -437,6 +437,9 @@ pub struct Instance<M: Model> {
     params_dirty: bool,
     /// Inputs, time or internal state changed since the calculated outputs were computed.
     outputs_dirty: bool,
+    /// The [`Model::ON_DEMAND`] outputs were computed after the other calculated outputs were
+    /// last computed.
+    on_demand_current: bool,
     clock: Clock,
     stop_s: Option<f64>,
     /// Scratch for the model's internal values in the finiteness check of a step (allocated
@@ -464,6 +467,7 @@ impl<M: Model> Instance<M> {
             model: None,
             params_dirty: true,
             outputs_dirty: true,
+            on_demand_current: false,
             clock: Clock::new(0.0),
             stop_s: None,
             internal: Vec::with_capacity(M::N_INTERNAL),
@@ -678,24 +682,47 @@ impl<M: Model> Instance<M> {
             }
         }
         if any_flags & Access::CALCULATED != 0 {
-            self.refresh_outputs(call)?;
+            self.refresh_outputs(call, false)?;
         }
         Ok(any_flags)
     }
 
-    /// Make sure the calculated outputs are up to date. On failure nothing changed.
-    fn refresh_outputs(&mut self, call: Call) -> Result<(), Status> {
-        if !self.outputs_dirty {
+    /// Make sure the calculated outputs are up to date, and with `on_demand` the
+    /// [`Model::ON_DEMAND`] ones too. On failure nothing changed.
+    fn refresh_outputs(&mut self, call: Call, on_demand: bool) -> Result<(), Status> {
+        if !self.outputs_dirty && !(on_demand && !self.on_demand_current) {
             return Ok(());
         }
-        let backup = self.vars.computed();
-        match self.compute_outputs() {
+        let (backup, dirty_before) = (self.vars.computed(), self.outputs_dirty);
+        let result = if self.outputs_dirty { self.compute_outputs() } else { Ok(()) };
+        // Asked after compute_outputs, which makes them stale.
+        match result.and_then(|()| if on_demand && !self.on_demand_current { self.compute_on_demand() } else { Ok(()) })
+        {
             Ok(()) => Ok(()),
             Err(msg) => {
                 self.vars.restore_computed(&backup);
+                self.outputs_dirty = dirty_before;
+                self.on_demand_current = false;
                 Err(self.err(format!("{}: {msg}", call.name())))
             }
         }
+    }
+
+    /// [`Model::compute_on_demand`], the other calculated outputs being current; kept only if
+    /// every computed value is finite (the caller holds the backup).
+    #[cold]
+    #[inline(never)]
+    fn compute_on_demand(&mut self) -> Result<(), String> {
+        match self.model.as_ref().filter(|_| !self.params_dirty) {
+            Some(model) => model.compute_on_demand(&mut self.vars),
+            None => match M::configure(&self.vars) {
+                Ok(m) => m.compute_on_demand(&mut self.vars),
+                Err(e) => return Err(e.describe(&self.vars)),
+            },
+        }
+        Self::first_non_finite(&self.vars, None, &mut self.internal).map_or(Ok(()), Err)?;
+        self.on_demand_current = true;
+        Ok(())
     }
 
     /// [`Model::compute_outputs`] at the current time, kept only if every computed value is
@@ -713,6 +740,7 @@ impl<M: Model> Instance<M> {
         };
         result.and_then(|()| Self::first_non_finite(&self.vars, None, &mut self.internal).map_or(Ok(()), Err))?;
         self.outputs_dirty = false;
+        self.on_demand_current = false;
         Ok(())
     }
 
@@ -1189,6 +1217,7 @@ impl<M: Model> Component for Instance<M> {
         // the whole call) is kept for the copy.
         let table = M::Vars::access();
         let mut any_flags = 0;
+        let mut on_demand = false;
         let mut first = (0, 0);
         let mut i = 0;
         while i < n {
@@ -1198,6 +1227,10 @@ impl<M: Model> Component for Instance<M> {
                         first = (a.slot as usize, len);
                     }
                     any_flags |= a.flags;
+                    if !M::ON_DEMAND.is_empty() {
+                        // The run vrs[i] .. vrs[i] + len - 1 meets the range.
+                        on_demand |= vrs[i] <= *M::ON_DEMAND.end() && vrs[i] + len as u32 > *M::ON_DEMAND.start();
+                    }
                     i += len;
                 }
                 // Name the first reference that is unknown or of another type.
@@ -1210,7 +1243,7 @@ impl<M: Model> Component for Instance<M> {
             }
         }
         if any_flags & Access::CALCULATED != 0 {
-            if let Err(s) = self.refresh_outputs(Call::GetReal) {
+            if let Err(s) = self.refresh_outputs(Call::GetReal, on_demand) {
                 return s;
             }
         }

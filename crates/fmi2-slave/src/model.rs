@@ -390,6 +390,15 @@ pub trait Model: Clone + Send + std::fmt::Debug + 'static {
         Ok(())
     }
 
+    /// Calculated Real outputs that hosts seldom read, as one range of value references (e.g.
+    /// `vr::tau_x..=vr::mixer_saturated`); none by default. [`Model::compute_outputs`] leaves
+    /// them alone: the runtime calls [`Model::compute_on_demand`] when a get asks for one of
+    /// them, after the other calculated outputs are current.
+    const ON_DEMAND: std::ops::RangeInclusive<u32> = 1..=0;
+
+    /// Compute the [`Model::ON_DEMAND`] outputs from the other calculated outputs in `vars`.
+    fn compute_on_demand(&self, _vars: &mut Self::Vars) {}
+
     /// Advance from `t_s` to `t_s + h_s`. The calculated outputs in `vars` are those at `t_s`
     /// for the current inputs (the runtime computes them first when they are not current).
     fn do_step(&mut self, vars: &mut Self::Vars, t_s: f64, h_s: f64) -> Result<(), String>;
