@@ -8,7 +8,7 @@
 //!   functions (`quadrotor_fmu::fmi2::*`, what a host calls after loading the library): reset,
 //!   initialize, one fmi2DoStep of 60 s (control_period = 1 ms), get the 12 states;
 //! - `closed_loop_fmu_1ms_steps`: the same FMU driven as a host records it: 60 000 fmi2DoStep of
-//!   1 ms, each followed by an fmi2GetReal of all its 39 Real outputs.
+//!   1 ms, each followed by an fmi2GetReal of all its 40 Real outputs.
 //!
 //!     cargo bench --bench whole_loop [-- --warm-up-time 1 --measurement-time 3]
 //!
@@ -121,7 +121,7 @@ fn fmu_one_step_final_state(fmu: &mut capi::Instance) -> State {
     State::from_column_slice(&x)
 }
 
-/// The Real outputs, all 39 of them, in declaration order.
+/// The Real outputs, all 40 of them, in declaration order.
 fn real_outputs() -> Vec<u32> {
     cl::VARIABLES.iter().filter(|v| v.causality == Causality::Output && v.ty == VarType::Real).map(|v| v.vr).collect()
 }
@@ -189,7 +189,7 @@ const PAIRS: [Pair; 4] = [
         target: "<= 1.3",
     },
     Pair {
-        label: "QuadrotorClosedLoop, 60 000 doSteps of 1 ms + get 39 outputs",
+        label: "QuadrotorClosedLoop, 60 000 doSteps of 1 ms + get 40 outputs",
         key: "closed_loop_fmu_1ms_steps/c_loop",
         baseline: "c_loop",
         measured: "closed_loop_fmu_1ms_steps",
@@ -214,7 +214,7 @@ fn check_same_work() {
     let want = sim_final_state();
     let mut fmu = capi::Instance::new(cl::GUID, "closed_loop_check");
     let outs = real_outputs();
-    assert_eq!(outs.len(), 39, "QuadrotorClosedLoop's Real outputs");
+    assert_eq!(outs.len(), 40, "QuadrotorClosedLoop's Real outputs");
     let mut vals = vec![0.0; outs.len()];
     for (name, got) in [
         ("c_loop", c_final_state()),

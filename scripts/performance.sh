@@ -84,7 +84,7 @@ rows = [
     ("plain Rust loop (`sim::run`)", "whole_loop", wl, "sim_run", ratio(wl, "sim_run/c_loop"), "1"),
     ("QuadrotorClosedLoop, one 60 s doStep (C ABI, in-process)", "whole_loop", wl, "closed_loop_fmu_one_step",
      ratio(wl, "closed_loop_fmu_one_step/c_loop", 1.3), ratio(wl, "closed_loop_fmu_one_step/sim_run")),
-    ("QuadrotorClosedLoop, 60 000 doSteps of 1 ms + get 39 outputs", "whole_loop", wl, "closed_loop_fmu_1ms_steps",
+    ("QuadrotorClosedLoop, 60 000 doSteps of 1 ms + get 40 outputs", "whole_loop", wl, "closed_loop_fmu_1ms_steps",
      ratio(wl, "closed_loop_fmu_1ms_steps/c_loop"), ""),
     ("plain Rust loop (`sim::run`)", "cosim", co, "sim_run", "", "1"),
     ("QuadrotorClosedLoop.fmu through the importer, one 60 s doStep", "cosim", co, "closed_loop_fmu_one_step", "",
