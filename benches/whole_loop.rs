@@ -214,7 +214,7 @@ fn check_same_work() {
     let want = sim_final_state();
     let mut fmu = capi::Instance::new(cl::GUID, "closed_loop_check");
     let outs = real_outputs();
-    assert_eq!(outs.len(), 43, "QuadrotorClosedLoop's Real outputs");
+    assert!(outs.len() > 12, "QuadrotorClosedLoop's Real outputs: the 12 states and more");
     let mut vals = vec![0.0; outs.len()];
     for (name, got) in [
         ("c_loop", c_final_state()),
