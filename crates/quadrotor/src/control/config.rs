@@ -17,16 +17,33 @@ pub enum Method {
     /// Proposed: improved BP tuning (Eq 18–20) and desired angles of Eq 6–7 (the default).
     #[default]
     ImprovedBp = 3,
+    /// Not part of the paper: the geometric SE(3) tracking controller of Lee, Leok and
+    /// McClamroch ([`crate::control::se3`], docs/equations.md §8.8), same inputs and outputs,
+    /// no tuning.
+    Se3 = 4,
 }
 
 impl Method {
-    /// From the FMI enumeration value 1, 2, 3.
+    /// Every method, in value order.
+    pub const ALL: [Method; 4] = [Method::TwoSmc, Method::StandardBp, Method::ImprovedBp, Method::Se3];
+
+    /// From the FMI enumeration value 1, 2, 3: the items of the FMUs' `method` enumeration
+    /// today. Method 4 ([`Method::Se3`]) is not one of them yet (the FMU wiring comes later):
+    /// see [`Method::from_value`].
     pub fn from_i32(v: i32) -> Option<Method> {
         match v {
             1 => Some(Method::TwoSmc),
             2 => Some(Method::StandardBp),
             3 => Some(Method::ImprovedBp),
             _ => None,
+        }
+    }
+
+    /// From any method value 1 ..= 4 (method 4 included).
+    pub fn from_value(v: i32) -> Option<Method> {
+        match v {
+            4 => Some(Method::Se3),
+            _ => Method::from_i32(v),
         }
     }
 
@@ -41,12 +58,18 @@ impl Method {
             Method::TwoSmc => "two_smc",
             Method::StandardBp => "standard_bp",
             Method::ImprovedBp => "improved_bp",
+            Method::Se3 => "se3",
         }
     }
 
     /// Whether the method uses the desired roll/pitch of Eq 6–7.
     pub fn uses_desired_angles(self) -> bool {
         self == Method::ImprovedBp
+    }
+
+    /// Whether the method tunes its gains online (standard and improved BP).
+    pub fn tunes(self) -> bool {
+        matches!(self, Method::StandardBp | Method::ImprovedBp)
     }
 }
 
@@ -155,6 +178,145 @@ impl Default for TuningParams {
 /// Default thrust floor of docs/equations.md §4 and §7 item 6 (fraction of m g).
 pub const THRUST_FLOOR_DEFAULT: f64 = 0.5;
 
+/// The paper's sample period T_ref = 1 ms \[s\]: the period its per-sample tuning constants
+/// were chosen at (docs/equations.md §6).
+pub const PAPER_SAMPLE_PERIOD_S: f64 = 1e-3;
+
+/// Limits of docs/equations.md §8.5. Every limit is off at its default (±∞).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limits {
+    /// U1 ∈ [thrust_min_n, thrust_max_n] \[N\]
+    pub thrust_min_n: f64,
+    pub thrust_max_n: f64,
+    /// |φ_c|, |θ_c| ≤ tilt_max_rad \[rad\]: the commanded roll and pitch (the desired angles
+    /// plus the x/y channels' position terms), docs/equations.md §8.5
+    pub tilt_max_rad: f64,
+    /// |l·U2| ≤ τ_x, |l·U3| ≤ τ_y, |d·U4| ≤ τ_z [N·m]
+    pub torque_max_nm: [f64; 3],
+}
+
+impl Limits {
+    /// No limit.
+    pub const NONE: Limits = Limits {
+        thrust_min_n: f64::NEG_INFINITY,
+        thrust_max_n: f64::INFINITY,
+        tilt_max_rad: f64::INFINITY,
+        torque_max_nm: [f64::INFINITY; 3],
+    };
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits::NONE
+    }
+}
+
+/// Learning rates and momentum per second (docs/equations.md §8.7), the per-sample values of
+/// the tuning at the sample period T being
+/// α0 = α0_per_s·T, k_inc = exp(inc_per_s·T), k_dec = exp(dec_per_s·T), η = exp(−T/τ_η).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RateTuning {
+    /// α_z0, α_ψ0 per second (the gain moves at −α0_per_s·g per second)
+    pub alpha_z0_per_s: f64,
+    pub alpha_psi0_per_s: f64,
+    /// ln k_inc and ln k_dec per second \[1/s\] (≥ 0 and < 0)
+    pub inc_per_s: f64,
+    pub dec_per_s: f64,
+    /// momentum time constant τ_η \[s\] (0: no momentum)
+    pub momentum_tau_s: f64,
+}
+
+impl RateTuning {
+    /// The per-second values equal to the per-sample `t` at the sample period `t_ref_s`:
+    /// α0_per_s = α0/T_ref, inc_per_s = ln k_inc/T_ref, dec_per_s = ln k_dec/T_ref,
+    /// τ_η = −T_ref/ln η (0 for η = 0).
+    pub fn from_per_sample(t: &TuningParams, t_ref_s: f64) -> RateTuning {
+        RateTuning {
+            alpha_z0_per_s: t.alpha_z0 / t_ref_s,
+            alpha_psi0_per_s: t.alpha_psi0 / t_ref_s,
+            inc_per_s: crate::fmath::ln(t.k_inc) / t_ref_s,
+            dec_per_s: crate::fmath::ln(t.k_dec) / t_ref_s,
+            momentum_tau_s: if t.eta > 0.0 { -t_ref_s / crate::fmath::ln(t.eta) } else { 0.0 },
+        }
+    }
+
+    /// The paper's constants (docs/equations.md §5) per second, from T_ref = 1 ms: α_z0 = 10/s,
+    /// α_ψ0 = 100/s, ln 1.1/ms, ln 0.9/ms, τ_η = 1 ms/ln 2 ≈ 1.44 ms.
+    pub fn paper() -> RateTuning {
+        RateTuning::from_per_sample(&TuningParams::DEFAULT, PAPER_SAMPLE_PERIOD_S)
+    }
+
+    /// The per-sample tuning constants at sample period `t_s`: `base` with α0, k_inc, k_dec
+    /// and η replaced (the bounds and alpha_max kept).
+    pub fn per_sample(&self, base: &TuningParams, t_s: f64) -> TuningParams {
+        TuningParams {
+            alpha_z0: self.alpha_z0_per_s * t_s,
+            alpha_psi0: self.alpha_psi0_per_s * t_s,
+            k_inc: crate::fmath::exp(self.inc_per_s * t_s),
+            k_dec: crate::fmath::exp(self.dec_per_s * t_s),
+            eta: if self.momentum_tau_s > 0.0 { crate::fmath::exp(-t_s / self.momentum_tau_s) } else { 0.0 },
+            ..*base
+        }
+    }
+}
+
+/// Integral action of docs/equations.md §8.4 (0 = off).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct IntegralGains {
+    /// k_iz \[1/s²\]: s_z = c_z e_z + ė_z + k_iz ∫e_z
+    pub k_iz: f64,
+    /// k_ixy \[1/s\]: the x/y position terms act on e + k_ixy ∫e
+    pub k_ixy: f64,
+}
+
+/// The options of issue 15 that go beyond the paper (docs/equations.md §8). The default is
+/// the paper: every option off, and then the controller is the paper's bit for bit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControlOptions {
+    /// The controller's sample period T \[s\] (the FMUs set it from their step). Used by the
+    /// per-second tuning, the integrators and the rate filter; unused with all of those off.
+    pub sample_period_s: f64,
+    /// §8.5: thrust, tilt and torque limits.
+    pub limits: Limits,
+    /// §8.6: freeze the tuning and the integrators of a channel while its output is limited.
+    pub anti_windup: bool,
+    /// §8.4: integral action on z and x/y.
+    pub integral: IntegralGains,
+    /// §8.7: read the tuning's learning rates and momentum per second from `rate_tuning`.
+    pub per_second_tuning: bool,
+    pub rate_tuning: RateTuning,
+    /// §8.3: the x/y channels in the yaw frame, valid at every heading (no division by cos ψ).
+    pub any_heading: bool,
+    /// §8.2: the yaw error taken on the circle, wrapped to (−π, π].
+    pub wrap_yaw_error: bool,
+    /// §8.1: time constant τ \[s\] of a first-order low-pass on φ̇, θ̇, ψ̇ (0 = off).
+    pub rate_filter_tau_s: f64,
+}
+
+impl Default for ControlOptions {
+    fn default() -> Self {
+        ControlOptions {
+            sample_period_s: PAPER_SAMPLE_PERIOD_S,
+            limits: Limits::NONE,
+            anti_windup: false,
+            integral: IntegralGains::default(),
+            per_second_tuning: false,
+            rate_tuning: RateTuning::paper(),
+            any_heading: false,
+            wrap_yaw_error: false,
+            rate_filter_tau_s: 0.0,
+        }
+    }
+}
+
+impl ControlOptions {
+    /// True when every option is off (the paper's controller).
+    pub fn is_paper(&self) -> bool {
+        let d = ControlOptions::default();
+        ControlOptions { sample_period_s: d.sample_period_s, rate_tuning: d.rate_tuning, ..*self } == d
+    }
+}
+
 /// Complete controller configuration.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ControllerConfig {
@@ -165,6 +327,8 @@ pub struct ControllerConfig {
     /// T = max(U1, thrust_floor·m·g) in c1, c2, c5, c6 (docs/equations.md §4),
     /// thrust_floor ∈ (0, 1]
     pub thrust_floor: f64,
+    /// Departures beyond the paper (docs/equations.md §8); the default turns all off.
+    pub options: ControlOptions,
 }
 
 impl Default for ControllerConfig {
@@ -175,14 +339,25 @@ impl Default for ControllerConfig {
             smc: SmcParams::TABLE2,
             tuning: TuningParams::DEFAULT,
             thrust_floor: THRUST_FLOOR_DEFAULT,
+            options: ControlOptions::default(),
         }
     }
 }
 
 impl ControllerConfig {
-    /// Paper configuration for `method`.
+    /// Paper configuration for `method` (every option off).
     pub fn paper(method: Method) -> Self {
         ControllerConfig { method, ..Default::default() }
+    }
+
+    /// The per-sample tuning constants the tuner uses: `tuning` itself, or with the per-second
+    /// option those of `options.rate_tuning` at `options.sample_period_s` (§8.7).
+    pub fn per_sample_tuning(&self) -> TuningParams {
+        if self.options.per_second_tuning {
+            self.options.rate_tuning.per_sample(&self.tuning, self.options.sample_period_s)
+        } else {
+            self.tuning
+        }
     }
 }
 

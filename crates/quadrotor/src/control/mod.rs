@@ -21,12 +21,16 @@ pub mod desired;
 pub mod frames;
 pub mod law;
 pub mod mixer;
+pub mod options;
 pub mod se3;
 pub mod tuning;
 
-pub use config::{ControllerConfig, Method, NominalParams, SmcParams, TuningParams};
+pub use config::{
+    ControlOptions, ControllerConfig, IntegralGains, Limits, Method, NominalParams, RateTuning, SmcParams, TuningParams,
+};
 pub use desired::{desired_angles, DesiredAngles, Jet2};
-pub use law::{control_law, ControlOutput, TuningInput};
+pub use law::{control_law, control_law_with, ControlOutput, TuningInput};
+pub use options::{OptionSample, OptionState};
 pub use tuning::{gradients, Gains, TunerState, TuningSample, N_STATE_F64};
 
 use crate::dynamics::State;
@@ -41,6 +45,8 @@ pub enum ControlError {
     NonFiniteInput { name: &'static str, value: f64 },
     /// The measured tilt makes cos φ cos θ ≤ 1e-9 (U1 = m(…)/(cosθ cosφ) undefined).
     Tilt { phi: f64, theta: f64, cos_product: f64 },
+    /// Method 4 (SE(3)): no desired attitude for this reference and state.
+    Degenerate(&'static str),
     /// |cos ψ| ≤ 1e-9: c1, c2, c5, c6 divide by cos ψ.
     YawCos { psi: f64, cos_psi: f64 },
     /// |z̈_d + g| too small for the desired angles of Eq 6–7.
@@ -64,6 +70,7 @@ impl std::fmt::Display for ControlError {
                 "measured tilt phi = {phi} rad, theta = {theta} rad gives cos(phi)cos(theta) = \
                  {cos_product} <= 1e-9: thrust U1 = m(...)/(cos(theta)cos(phi)) is undefined"
             ),
+            ControlError::Degenerate(what) => write!(f, "SE(3) controller: {what}"),
             ControlError::YawCos { psi, cos_psi } => write!(
                 f,
                 "measured yaw psi = {psi} rad gives |cos(psi)| = {} <= 1e-9: the x/y \
@@ -85,21 +92,30 @@ impl std::fmt::Display for ControlError {
 
 impl std::error::Error for ControlError {}
 
-/// A sampled-data controller: configuration plus tuner state (docs/equations.md §6).
+/// A sampled-data controller: configuration plus tuner state (docs/equations.md §6), plus the
+/// state of the options beyond the paper (integrators, filtered rates; docs/equations.md §8),
+/// which stays zero with them off.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Controller {
     config: ControllerConfig,
     tuner: TunerState,
+    extra: OptionState,
 }
 
 impl Controller {
-    /// Number of f64 values of [`Controller::to_f64s`].
-    pub const N_STATE_F64: usize = tuning::N_STATE_F64;
+    /// Number of f64 values of [`Controller::to_f64s`]: the tuner's
+    /// ([`tuning::STATE_F64_NAMES`]) then the options' ([`options::OPTION_STATE_F64_NAMES`]).
+    pub const N_STATE_F64: usize = tuning::N_STATE_F64 + options::N_OPTION_STATE_F64;
 
     /// Start the tuner of `config` at its start gains. The configuration must be meaningful
     /// (positive masses, c_min <= c_z0 <= c_max, ...): the FMUs declare and check those limits.
     pub fn new(config: ControllerConfig) -> Self {
-        Controller { config, tuner: TunerState::new(&config) }
+        Controller { config, tuner: TunerState::new(&config), extra: OptionState::ZERO }
+    }
+
+    /// The options' state (integrators, filtered rates).
+    pub fn option_state(&self) -> &OptionState {
+        &self.extra
     }
 
     pub fn config(&self) -> &ControllerConfig {
@@ -122,12 +138,13 @@ impl Controller {
     pub fn retuned(&self, config: ControllerConfig) -> Controller {
         let mut tuner = self.tuner;
         tuner.project(&config);
-        Controller { config, tuner }
+        Controller { config, tuner, extra: self.extra }
     }
 
-    /// Back to the start gains (as after [`Controller::new`]).
+    /// Back to the start gains (as after [`Controller::new`]), integrators and filter cleared.
     pub fn reset(&mut self) {
         self.tuner = TunerState::new(&self.config);
+        self.extra = OptionState::ZERO;
     }
 
     /// The gains G_k that produce the current output.
@@ -144,7 +161,7 @@ impl Controller {
     /// docs/equations.md §6 item 2).
     /// Pure: does not change the controller.
     pub fn output(&self, reference: &Reference, state: &State) -> Result<ControlOutput, ControlError> {
-        control_law(&self.config, &self.tuner, reference, state)
+        control_law_with(&self.config, &self.tuner, &self.extra, reference, state)
     }
 
     /// Run the tuning of docs/equations.md §5 on the sample (reference, state) at t_k
@@ -171,20 +188,43 @@ impl Controller {
                 t.gains, t.alpha_z, t.alpha_psi, self.tuner.gains(), self.tuner.alpha_z, self.tuner.alpha_psi
             )));
         }
-        self.tuner.step(&self.config, &t.sample)
+        self.tuner.step(&self.config, &t.sample)?;
+        // docs/equations.md §8.4, §8.1: the integrators and the rate filter (unchanged with
+        // those options off).
+        self.extra = self.extra.advanced(&self.config.options, &t.options);
+        Ok(())
     }
 
     /// Serialize the internal state (bit-exact) into `out[..N_STATE_F64]`.
     pub fn to_f64s(&self, out: &mut [f64]) -> Result<(), ControlError> {
-        self.tuner.to_f64s(out)
+        if out.len() < Self::N_STATE_F64 {
+            return Err(ControlError::InvalidState(format!(
+                "serialized controller state needs {} values, buffer has {}",
+                Self::N_STATE_F64,
+                out.len()
+            )));
+        }
+        self.tuner.to_f64s(&mut out[..tuning::N_STATE_F64])?;
+        out[tuning::N_STATE_F64..Self::N_STATE_F64].copy_from_slice(&self.extra.to_f64s());
+        Ok(())
     }
 
     /// Restore a state written by [`Controller::to_f64s`]; the gains and learning rates must lie
     /// within this configuration's bounds. On error the controller is unchanged.
     pub fn set_from_f64s(&mut self, v: &[f64]) -> Result<(), ControlError> {
-        let t = TunerState::from_f64s(v)?;
+        if v.len() != Self::N_STATE_F64 {
+            return Err(ControlError::InvalidState(format!(
+                "serialized controller state must have {} values, got {}",
+                Self::N_STATE_F64,
+                v.len()
+            )));
+        }
+        let (a, b) = v.split_at(tuning::N_STATE_F64);
+        let t = TunerState::from_f64s(a)?;
         t.check_bounds(&self.config)?;
+        let extra = OptionState::from_f64s(b)?;
         self.tuner = t;
+        self.extra = extra;
         Ok(())
     }
 

@@ -2,7 +2,7 @@
 //! corrected in docs/equations.md §7 items 8–11).
 #![forbid(unsafe_code)]
 
-use super::config::{ControllerConfig, Method};
+use super::config::{ControllerConfig, Method, TuningParams};
 use super::ControlError;
 
 /// The four tuned gains: manifold slopes c_z, c_ψ [1/s] and tanh reaching gains ε_z [m/s²],
@@ -26,6 +26,10 @@ pub struct TuningSample {
     pub e_psi: f64,
     pub s_psi: f64,
     pub b_psi: f64,
+    /// Anti-windup (docs/equations.md §8.6): the z (ψ) channel's tuning is frozen on this
+    /// sample because U1 (U4) was limited. Always false with the options off.
+    pub z_frozen: bool,
+    pub psi_frozen: bool,
 }
 
 /// σ = sign(∂z/∂U1) = sign(∂ψ/∂U4) = +1 (docs/equations.md §7 item 8).
@@ -98,6 +102,7 @@ struct Channel {
     b: f64,
     beta: f64,
     alpha0: f64,
+    frozen: bool,
 }
 
 /// One channel's state.
@@ -115,13 +120,14 @@ impl TunerState {
     /// Start values of docs/equations.md §5: gains from `smc.*0`, α = α0, Δ = 0, no previous
     /// sample.
     pub fn new(cfg: &ControllerConfig) -> Self {
+        let tuning = cfg.per_sample_tuning();
         TunerState {
             c_z: cfg.smc.c_z0,
             eps_z: cfg.smc.eps_z0,
             c_psi: cfg.smc.c_psi0,
             eps_psi: cfg.smc.eps_psi0,
-            alpha_z: cfg.tuning.alpha_z0,
-            alpha_psi: cfg.tuning.alpha_psi0,
+            alpha_z: tuning.alpha_z0,
+            alpha_psi: tuning.alpha_psi0,
             delta_c_z: 0.0,
             delta_eps_z: 0.0,
             delta_c_psi: 0.0,
@@ -148,9 +154,29 @@ impl TunerState {
     ///
     /// Both gradients use the gains of sample k. Allocation-free. On a non-finite result the
     /// state is left unchanged and an error is returned.
+    ///
+    /// A channel whose sample is marked frozen (anti-windup, docs/equations.md §8.6) keeps its
+    /// gains, learning rate and momentum; only its E_{k−1} moves on to this sample.
+    /// With the per-second option the constants are those at the option's sample period
+    /// ([`ControllerConfig::per_sample_tuning`], §8.7).
     pub fn step(&mut self, cfg: &ControllerConfig, x: &TuningSample) -> Result<(), ControlError> {
-        let z = Channel { e: x.e_z, s: x.s_z, b: x.b_z, beta: cfg.smc.beta_z, alpha0: cfg.tuning.alpha_z0 };
-        let p = Channel { e: x.e_psi, s: x.s_psi, b: x.b_psi, beta: cfg.smc.beta_psi, alpha0: cfg.tuning.alpha_psi0 };
+        let t = cfg.per_sample_tuning();
+        let z = Channel {
+            e: x.e_z,
+            s: x.s_z,
+            b: x.b_z,
+            beta: cfg.smc.beta_z,
+            alpha0: t.alpha_z0,
+            frozen: x.z_frozen,
+        };
+        let p = Channel {
+            e: x.e_psi,
+            s: x.s_psi,
+            b: x.b_psi,
+            beta: cfg.smc.beta_psi,
+            alpha0: t.alpha_psi0,
+            frozen: x.psi_frozen,
+        };
         let zs = ChannelState {
             c: self.c_z,
             eps: self.eps_z,
@@ -168,8 +194,8 @@ impl TunerState {
             e_prev: self.e_prev_psi,
         };
         let first = self.samples == 0;
-        let zn = Self::channel_step(cfg, &z, zs, first, "z")?;
-        let pn = Self::channel_step(cfg, &p, ps, first, "psi")?;
+        let zn = Self::channel_step(cfg.method, &t, &z, zs, first, "z")?;
+        let pn = Self::channel_step(cfg.method, &t, &p, ps, first, "psi")?;
         self.c_z = zn.c;
         self.eps_z = zn.eps;
         self.alpha_z = zn.alpha;
@@ -187,13 +213,13 @@ impl TunerState {
     }
 
     fn channel_step(
-        cfg: &ControllerConfig,
+        method: Method,
+        t: &TuningParams,
         ch: &Channel,
         st: ChannelState,
         first: bool,
         name: &'static str,
     ) -> Result<ChannelState, ControlError> {
-        let t = &cfg.tuning;
         let e_k = 0.5 * ch.e * ch.e;
         // Kept for the next step's comparison (Eq 18): an error so large that E overflows is
         // refused like a non-finite gain, so a successful step leaves every value finite.
@@ -201,8 +227,11 @@ impl TunerState {
         let (g_eps, g_c) = gradients(ch.e, ch.s, ch.b, st.eps, ch.beta);
         let mut out = st;
         out.e_prev = e_k;
-        match cfg.method {
-            Method::TwoSmc => {}
+        if ch.frozen {
+            return Ok(out);
+        }
+        match method {
+            Method::TwoSmc | Method::Se3 => {}
             Method::StandardBp => {
                 let eps = st.eps - ch.alpha0 * g_eps;
                 let c = st.c - ch.alpha0 * g_c;
@@ -324,7 +353,7 @@ impl TunerState {
     /// are what the tuning's projection Π would make of them). Nothing else changes: the
     /// momentum steps Δ are the last steps the tuning applied, not this move.
     pub fn project(&mut self, cfg: &ControllerConfig) {
-        let t = &cfg.tuning;
+        let t = &cfg.per_sample_tuning();
         self.c_z = project(self.c_z, t.c_min, t.c_max);
         self.c_psi = project(self.c_psi, t.c_min, t.c_max);
         self.eps_z = project(self.eps_z, t.eps_min, t.eps_max);
@@ -336,7 +365,7 @@ impl TunerState {
     /// Check that the gains lie within the projection bounds of `cfg` and the learning rates
     /// within [α0, alpha_max·α0].
     pub fn check_bounds(&self, cfg: &ControllerConfig) -> Result<(), ControlError> {
-        let t = &cfg.tuning;
+        let t = &cfg.per_sample_tuning();
         let within = |name: &str, v: f64, lo: f64, hi: f64| {
             if v >= lo && v <= hi {
                 Ok(())
@@ -368,7 +397,7 @@ mod tests {
     use crate::control::config::ControllerConfig;
 
     fn sample(e_z: f64, s_z: f64, e_psi: f64, s_psi: f64) -> TuningSample {
-        TuningSample { e_z, s_z, b_z: 1.1, e_psi, s_psi, b_psi: 2.2 }
+        TuningSample { e_z, s_z, b_z: 1.1, e_psi, s_psi, b_psi: 2.2, ..Default::default() }
     }
 
     #[test]
