@@ -122,6 +122,8 @@ pub fn controller_config(v: &Vars) -> ControllerConfig {
             eps_max: v.eps_max,
         },
         thrust_floor: v.thrust_floor,
+        // The options beyond the paper are not wired into this FMU yet: the paper law.
+        options: quadrotor::control::ControlOptions::default(),
     }
 }
 

@@ -115,6 +115,8 @@ pub fn config(v: &Vars) -> ControllerConfig {
             eps_max: v.eps_max,
         },
         thrust_floor: v.thrust_floor,
+        // The options beyond the paper are not wired into this FMU yet: the paper law.
+        options: quadrotor::control::ControlOptions::default(),
     }
 }
 
@@ -171,10 +173,20 @@ fn set_outputs(v: &mut Vars, o: &ControlOutput) {
 /// What the tuning step uses of the sample the outputs hold.
 fn tuning_input(v: &Vars) -> TuningInput {
     TuningInput {
-        sample: TuningSample { e_z: v.e_z, s_z: v.s_z, b_z: v.b_z, e_psi: v.e_psi, s_psi: v.s_psi, b_psi: v.b_psi },
+        sample: TuningSample {
+            e_z: v.e_z,
+            s_z: v.s_z,
+            b_z: v.b_z,
+            e_psi: v.e_psi,
+            s_psi: v.s_psi,
+            b_psi: v.b_psi,
+            ..Default::default()
+        },
         gains: Gains { c_z: v.c_z, eps_z: v.eps_z, c_psi: v.c_psi, eps_psi: v.eps_psi },
         alpha_z: v.alpha_z,
         alpha_psi: v.alpha_psi,
+        // The options are off in this FMU (paper law): no integrator or filter state.
+        options: Default::default(),
     }
 }
 
