@@ -16,6 +16,7 @@ pub mod dynamics;
 pub mod flight;
 pub mod fmath;
 pub mod metrics;
+pub mod realistic;
 pub mod sim;
 pub mod trajectory;
 

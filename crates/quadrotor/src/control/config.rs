@@ -317,6 +317,48 @@ impl ControlOptions {
     }
 }
 
+/// The starting gains of [`ControllerConfig::deployable`] (docs/equations.md §8.10 says how
+/// they were chosen).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DeployableGains {
+    pub beta_z: f64,
+    pub beta_psi: f64,
+    pub beta_att: f64,
+    pub eps_att: f64,
+    pub c_z0: f64,
+    pub eps_z0: f64,
+    pub c_psi0: f64,
+    pub eps_psi0: f64,
+    pub c_att: f64,
+    pub k_pos: f64,
+    pub k_vel: f64,
+    pub c_max: f64,
+    pub eps_max: f64,
+    pub k_iz: f64,
+    pub k_ixy: f64,
+    pub rate_filter_tau_s: f64,
+}
+
+/// The values [`ControllerConfig::deployable`] uses.
+pub const DEPLOYABLE: DeployableGains = DeployableGains {
+    beta_z: 5.0,
+    beta_psi: 5.0,
+    beta_att: 20.0,
+    eps_att: 0.5,
+    c_z0: 4.0,
+    eps_z0: 0.5,
+    c_psi0: 2.0,
+    eps_psi0: 0.5,
+    c_att: 12.0,
+    k_pos: 192.0,
+    k_vel: 76.8,
+    c_max: 6.0,
+    eps_max: 3.0,
+    k_iz: 4.0,
+    k_ixy: 1.0,
+    rate_filter_tau_s: 0.005,
+};
+
 /// Complete controller configuration.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ControllerConfig {
@@ -348,6 +390,54 @@ impl ControllerConfig {
     /// Paper configuration for `method` (every option off).
     pub fn paper(method: Method) -> Self {
         ControllerConfig { method, ..Default::default() }
+    }
+
+    /// Every option on, with starting gains for a realistic vehicle (docs/equations.md §8.10):
+    /// the proposed method (improved BP, desired angles), the yaw-frame x/y channels, the
+    /// wrapped yaw error, integral action on z and x/y with anti-windup, per-second tuning at
+    /// `sample_period_s`, a rate filter, and limits scaled by the nominal mass and inertia.
+    ///
+    /// The law's gains are accelerations per unit error (it multiplies by m and the inertia
+    /// itself), so they carry over between vehicles; what scales with `nominal` are the limits:
+    /// thrust [0.2, 1.8]·m g, tilt 0.5 rad, torques Ix·20, Iy·20 [rad/s²], Iz·3 [rad/s²].
+    pub fn deployable(nominal: NominalParams, sample_period_s: f64) -> ControllerConfig {
+        let (m, g) = (nominal.m_kg, nominal.g);
+        let smc = SmcParams {
+            beta_z: DEPLOYABLE.beta_z,
+            beta_psi: DEPLOYABLE.beta_psi,
+            beta_phi: DEPLOYABLE.beta_att,
+            beta_theta: DEPLOYABLE.beta_att,
+            eps_phi: DEPLOYABLE.eps_att,
+            eps_theta: DEPLOYABLE.eps_att,
+            c_z0: DEPLOYABLE.c_z0,
+            eps_z0: DEPLOYABLE.eps_z0,
+            c_psi0: DEPLOYABLE.c_psi0,
+            eps_psi0: DEPLOYABLE.eps_psi0,
+            c3: DEPLOYABLE.c_att,
+            c4: 1.0,
+            c7: DEPLOYABLE.c_att,
+            c8: 1.0,
+            k_pos: DEPLOYABLE.k_pos,
+            k_vel: DEPLOYABLE.k_vel,
+        };
+        let tuning = TuningParams { c_max: DEPLOYABLE.c_max, eps_max: DEPLOYABLE.eps_max, ..TuningParams::DEFAULT };
+        let options = ControlOptions {
+            sample_period_s,
+            limits: Limits {
+                thrust_min_n: 0.2 * m * g,
+                thrust_max_n: 1.8 * m * g,
+                tilt_max_rad: 0.5,
+                torque_max_nm: [20.0 * nominal.ix, 20.0 * nominal.iy, 3.0 * nominal.iz],
+            },
+            anti_windup: true,
+            integral: IntegralGains { k_iz: DEPLOYABLE.k_iz, k_ixy: DEPLOYABLE.k_ixy },
+            per_second_tuning: true,
+            rate_tuning: RateTuning::paper(),
+            any_heading: true,
+            wrap_yaw_error: true,
+            rate_filter_tau_s: DEPLOYABLE.rate_filter_tau_s,
+        };
+        ControllerConfig { method: Method::ImprovedBp, nominal, smc, tuning, thrust_floor: THRUST_FLOOR_DEFAULT, options }
     }
 
     /// The per-sample tuning constants the tuner uses: `tuning` itself, or with the per-second
