@@ -36,8 +36,14 @@ pub fn plant(seed: u64, mass_scale: f64) -> PlantOptions {
     // (MIL-F-8785C low altitude with W20 = 2 m/s).
     p.wind.mean = [1.0, 0.5, 0.0];
     let (sigma, length_m) = DrydenParams::mil_f_8785c_low_altitude(1.0, 2.0);
-    p.wind.turbulence =
-        DrydenParams { sigma, length_m, airspeed_m_s: 1.1, sample_s: PERIOD_S, seed: seed ^ 0x9e37, ..DrydenParams::NONE };
+    p.wind.turbulence = DrydenParams {
+        sigma,
+        length_m,
+        airspeed_m_s: 1.1,
+        sample_s: PERIOD_S,
+        seed: seed ^ 0x9e37,
+        ..DrydenParams::NONE
+    };
     p
 }
 
@@ -86,7 +92,7 @@ pub fn measure(cfg: &FlightConfig, t_end_s: f64) -> Figures {
         let r = &s.reference;
         let e = [r.x[0] - s.state[idx::X], r.y[0] - s.state[idx::Y], r.z[0] - s.state[idx::Z]];
         let e2 = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
-        far |= !(e2 < 1.0);
+        far |= e2.is_nan() || e2 >= 1.0;
         sq += e2;
         max_ez = max_ez.max(e[2].abs());
         n += 1;

@@ -437,7 +437,14 @@ impl ControllerConfig {
             wrap_yaw_error: true,
             rate_filter_tau_s: DEPLOYABLE.rate_filter_tau_s,
         };
-        ControllerConfig { method: Method::ImprovedBp, nominal, smc, tuning, thrust_floor: THRUST_FLOOR_DEFAULT, options }
+        ControllerConfig {
+            method: Method::ImprovedBp,
+            nominal,
+            smc,
+            tuning,
+            thrust_floor: THRUST_FLOOR_DEFAULT,
+            options,
+        }
     }
 
     /// The per-sample tuning constants the tuner uses: `tuning` itself, or with the per-second

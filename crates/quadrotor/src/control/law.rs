@@ -287,7 +287,7 @@ pub fn control_law_with(
             + sp.beta_theta * s_theta);
 
     // Post-processing (§8.5): the torques; (§8.6) the anti-windup flags.
-    let [u2, u3, u4, yaw_limited] = limit_torques(cfg, [u2_law, u3_law, u4_law]);
+    let ([u2, u3, u4], yaw_limited) = limit_torques(cfg, [u2_law, u3_law, u4_law]);
     let tilt_limited = roll_limited || pitch_limited;
     let options = anti_windup(cfg, e_x, e_y, e_z, rates, thrust_limited, tilt_limited, yaw_limited);
 
@@ -333,15 +333,15 @@ pub fn control_law_with(
     Ok(out)
 }
 
-/// §8.5: |l·U2| ≤ τ_x, |l·U3| ≤ τ_y, |d·U4| ≤ τ_z. Returns U2, U3, U4 and (as 1.0 / 0.0)
-/// whether U4 was limited.
-fn limit_torques(cfg: &ControllerConfig, u: [f64; 3]) -> [f64; 4] {
+/// §8.5: |l·U2| ≤ τ_x, |l·U3| ≤ τ_y, |d·U4| ≤ τ_z. Returns U2, U3, U4 and whether U4 was
+/// limited.
+fn limit_torques(cfg: &ControllerConfig, u: [f64; 3]) -> ([f64; 3], bool) {
     let (n, tm) = (&cfg.nominal, &cfg.options.limits.torque_max_nm);
     if tm.iter().all(|t| *t >= f64::INFINITY) {
-        return [u[0], u[1], u[2], 0.0];
+        return (u, false);
     }
     let scale = [n.l_m, n.l_m, n.d];
-    let mut out = [0.0; 4];
+    let mut out = u;
     let mut yaw = false;
     for i in 0..3 {
         let b = tm[i] / scale[i];
@@ -349,8 +349,7 @@ fn limit_torques(cfg: &ControllerConfig, u: [f64; 3]) -> [f64; 4] {
         out[i] = v;
         yaw |= i == 2 && limited;
     }
-    out[3] = if yaw { 1.0 } else { 0.0 };
-    out
+    (out, yaw)
 }
 
 /// §8.6: the sample's option data with the anti-windup's freeze flags (all false without
@@ -364,7 +363,7 @@ fn anti_windup(
     rates: [f64; 3],
     thrust_limited: bool,
     tilt_limited: bool,
-    yaw_limited: f64,
+    yaw_limited: bool,
 ) -> OptionSample {
     let aw = cfg.options.anti_windup;
     OptionSample {
@@ -373,7 +372,7 @@ fn anti_windup(
         e_z,
         rates,
         z_frozen: aw && thrust_limited,
-        psi_frozen: aw && yaw_limited != 0.0,
+        psi_frozen: aw && yaw_limited,
         xy_frozen: aw && (thrust_limited || tilt_limited),
     }
 }
@@ -396,7 +395,7 @@ fn se3_law(
     })?;
     let lim = &cfg.options.limits;
     let (u1, thrust_limited) = clamp_flag(o.u[0], lim.thrust_min_n, lim.thrust_max_n);
-    let [u2, u3, u4, yaw_limited] = limit_torques(cfg, [o.u[1], o.u[2], o.u[3]]);
+    let ([u2, u3, u4], yaw_limited) = limit_torques(cfg, [o.u[1], o.u[2], o.u[3]]);
     let (e_x, e_y, e_z) = (r.x[0] - x[idx::X], r.y[0] - x[idx::Y], r.z[0] - x[idx::Z]);
     let mut options = anti_windup(cfg, e_x, e_y, e_z, rates, thrust_limited, false, yaw_limited);
     // Nothing to integrate: method 4 has no integrators.

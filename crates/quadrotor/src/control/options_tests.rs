@@ -71,7 +71,7 @@ fn integral_action_on_z_removes_the_mass_error_offset() {
         let run = |k_iz: f64| {
             let mut cfg = FlightConfig::paper(Method::ImprovedBp);
             cfg.plant = plant(PlantParams { m_kg: PlantParams::TABLE1.m_kg * scale, ..PlantParams::TABLE1 });
-            cfg.trajectory = hold.clone();
+            cfg.trajectory = hold;
             cfg.x0[idx::Z] = 1.0;
             cfg.controller.options.integral.k_iz = k_iz;
             let mut last = 0.0;
@@ -169,12 +169,13 @@ fn per_second_tuning_at_one_millisecond_is_the_paper_to_rounding() {
 }
 
 /// §8.7: the same per-second constants adapt the same way at T = 1, 2, 4 and 10 ms. The
-/// tuning is a forward-Euler discretisation of ċ = −α g_c (and ε likewise) along a loop
-/// that is itself sampled at T: both differ from their T → 0 limit by O(T), so the gains at a
-/// given time differ from the 1 ms run's by a relative K·(T − 1 ms). K is bounded by the
-/// gains' relative rate of change times the loop's settling (a few 1/s·s): we allow
-/// 20 /s·(T − 1 ms), i.e. 2 % at 2 ms and 18 % at 10 ms, and check the O(T) trend (the 10 ms
-/// run is further off than the 2 ms one).
+/// tuning is a forward-Euler discretisation of ċ = −α g_c (and ε likewise) along a loop that
+/// is itself sampled and held at T: each differs from its T → 0 limit by a first-order term,
+/// so the gains at a given time differ from the 1 ms run's by a relative K·(T − 1 ms) + o(T).
+/// K is of the order of the gains' relative rate of change, |ċ/c| ≲ 1/s on this run, times
+/// the few seconds over which the errors the tuning feeds on persist: we allow 4/s, i.e.
+/// 0.4 % at 2 ms, 1.2 % at 4 ms and 3.6 % at 10 ms (measured: 0.08 %, 0.34 %, 1.6 %), and
+/// check the trend (the 10 ms run is further off than the 2 ms one).
 #[test]
 fn per_second_tuning_adapts_alike_at_every_sample_period() {
     let cfg = paper_with(Method::ImprovedBp, |o| o.per_second_tuning = true);
@@ -189,7 +190,7 @@ fn per_second_tuning_adapts_alike_at_every_sample_period() {
                 w = w.max((x - y).abs() / x.abs().max(0.1));
             }
         }
-        assert!(w <= 20.0 * (t_s - 1e-3), "T = {t_s}: relative difference {w}");
+        assert!(w <= 4.0 * (t_s - 1e-3), "T = {t_s}: relative difference {w}");
         worst.push(w);
     }
     assert!(worst[2] > worst[0], "{worst:?}");
@@ -280,8 +281,7 @@ fn a_yaw_ramp_past_pi_with_a_wrapped_measurement_tracks() {
         }
         Ok((worst_pos, worst_yaw))
     };
-    let (pos, yaw) =
-        run(paper_with(Method::ImprovedBp, |o| (o.any_heading, o.wrap_yaw_error) = (true, true))).unwrap();
+    let (pos, yaw) = run(paper_with(Method::ImprovedBp, |o| (o.any_heading, o.wrap_yaw_error) = (true, true))).unwrap();
     assert!(pos < 0.02 && yaw < 0.02, "{pos} m, {yaw} rad");
     let paper = run(ControllerConfig::default());
     assert!(paper.as_ref().map_or(true, |(p, y)| *p > 0.5 || *y > 1.0), "{paper:?}");
@@ -348,4 +348,23 @@ fn option_state_round_trips() {
     assert_eq!(Controller::from_f64s(cfg, &buf).unwrap(), c);
     buf[Controller::N_STATE_F64 - 1] = f64::NAN;
     assert!(Controller::from_f64s(cfg, &buf).is_err());
+}
+
+/// §8.6 for the ψ channel: while U4 is limited its tuning is frozen, the z channel's not.
+#[test]
+fn anti_windup_freezes_the_yaw_tuning_while_u4_is_limited() {
+    let cfg = paper_with(Method::ImprovedBp, |o| {
+        o.anti_windup = true;
+        o.limits.torque_max_nm = [f64::INFINITY, f64::INFINITY, 0.01];
+    });
+    let mut c = Controller::new(cfg);
+    let r = Reference::hold(&Waypoint::new(0.0, 0.0, 0.0, 1.0, 1.0));
+    let o = c.output(&r, &State::zeros()).unwrap();
+    assert!(o.options.psi_frozen && !o.options.z_frozen && o.tuning_frozen && !o.thrust_limited);
+    assert_eq!(o.u[3] * cfg.nominal.d, 0.01);
+    let before = *c.tuner();
+    c.tune(&o).unwrap();
+    let t = c.tuner();
+    assert_eq!((t.c_psi, t.eps_psi, t.alpha_psi, t.delta_c_psi), (before.c_psi, before.eps_psi, before.alpha_psi, 0.0));
+    assert!(t.c_z > before.c_z);
 }

@@ -161,14 +161,7 @@ impl TunerState {
     /// ([`ControllerConfig::per_sample_tuning`], §8.7).
     pub fn step(&mut self, cfg: &ControllerConfig, x: &TuningSample) -> Result<(), ControlError> {
         let t = cfg.per_sample_tuning();
-        let z = Channel {
-            e: x.e_z,
-            s: x.s_z,
-            b: x.b_z,
-            beta: cfg.smc.beta_z,
-            alpha0: t.alpha_z0,
-            frozen: x.z_frozen,
-        };
+        let z = Channel { e: x.e_z, s: x.s_z, b: x.b_z, beta: cfg.smc.beta_z, alpha0: t.alpha_z0, frozen: x.z_frozen };
         let p = Channel {
             e: x.e_psi,
             s: x.s_psi,
