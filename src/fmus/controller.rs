@@ -222,7 +222,7 @@ impl Model for SmcBpControllerFmu {
 
     /// The torques, rotor thrusts and speeds: only when a host reads one of them (the paper
     /// loop reads none).
-    const ON_DEMAND: std::ops::RangeInclusive<u32> = vr::tau_x..=vr::mixer_saturated;
+    const ON_DEMAND: Option<std::ops::RangeInclusive<u32>> = Some(vr::tau_x..=vr::mixer_saturated);
 
     /// The physical outputs of the U that [`Model::compute_outputs`] wrote.
     fn compute_on_demand(&self, v: &mut Vars) {

@@ -690,7 +690,7 @@ impl<M: Model> Instance<M> {
     /// Make sure the calculated outputs are up to date, and with `on_demand` the
     /// [`Model::ON_DEMAND`] ones too. On failure nothing changed.
     fn refresh_outputs(&mut self, call: Call, on_demand: bool) -> Result<(), Status> {
-        if !self.outputs_dirty && !(on_demand && !self.on_demand_current) {
+        if !self.outputs_dirty && (!on_demand || self.on_demand_current) {
             return Ok(());
         }
         let (backup, dirty_before) = (self.vars.computed(), self.outputs_dirty);
@@ -1227,9 +1227,9 @@ impl<M: Model> Component for Instance<M> {
                         first = (a.slot as usize, len);
                     }
                     any_flags |= a.flags;
-                    if !M::ON_DEMAND.is_empty() {
+                    if let Some(r) = &M::ON_DEMAND {
                         // The run vrs[i] .. vrs[i] + len - 1 meets the range.
-                        on_demand |= vrs[i] <= *M::ON_DEMAND.end() && vrs[i] + len as u32 > *M::ON_DEMAND.start();
+                        on_demand |= vrs[i] <= *r.end() && vrs[i] + len as u32 > *r.start();
                     }
                     i += len;
                 }

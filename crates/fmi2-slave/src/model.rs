@@ -391,10 +391,10 @@ pub trait Model: Clone + Send + std::fmt::Debug + 'static {
     }
 
     /// Calculated Real outputs that hosts seldom read, as one range of value references (e.g.
-    /// `vr::tau_x..=vr::mixer_saturated`); none by default. [`Model::compute_outputs`] leaves
+    /// `Some(vr::tau_x..=vr::mixer_saturated)`); none by default. [`Model::compute_outputs`] leaves
     /// them alone: the runtime calls [`Model::compute_on_demand`] when a get asks for one of
     /// them, after the other calculated outputs are current.
-    const ON_DEMAND: std::ops::RangeInclusive<u32> = 1..=0;
+    const ON_DEMAND: Option<std::ops::RangeInclusive<u32>> = None;
 
     /// Compute the [`Model::ON_DEMAND`] outputs from the other calculated outputs in `vars`.
     fn compute_on_demand(&self, _vars: &mut Self::Vars) {}
