@@ -407,11 +407,19 @@ fn set_controller_outputs(v: &mut Vars, o: &ControlOutput) {
 /// The current sample of `flight`, refused when its reference is not finite.
 #[inline]
 fn sample(flight: &Flight) -> Result<FlightSample, String> {
-    let s = flight.sample().map_err(|e| e.to_string())?;
+    let mut s = FlightSample::default();
+    sample_into(flight, &mut s)?;
+    Ok(s)
+}
+
+/// [`sample`] written into `s`.
+#[inline]
+fn sample_into(flight: &Flight, s: &mut FlightSample) -> Result<(), String> {
+    flight.sample_into(s).map_err(|e| e.to_string())?;
     if !s.reference.is_finite() {
         return Err(format!("the reference at t = {} s is not finite", s.t_s));
     }
-    Ok(s)
+    Ok(())
 }
 
 /// Most RK4 sub-steps (control periods × sub-steps per period) one doStep may take.
@@ -518,12 +526,16 @@ impl Model for ClosedLoop {
         }
         let wind = [v.wind_x, v.wind_y, v.wind_z];
         let mut metrics = self.metrics;
-        let mut next = self.cached.take();
-        for _ in 0..n {
-            let s = match next.take() {
-                Some(s) => s,
-                None => sample(&self.flight)?,
-            };
+        // One sample, written in place at every period (it is large: moving it costs).
+        let mut s = FlightSample::default();
+        match self.cached.take() {
+            Some(c) => s = c,
+            None => sample_into(&self.flight, &mut s)?,
+        }
+        for i in 0..n {
+            if i > 0 {
+                sample_into(&self.flight, &mut s)?;
+            }
             metrics = metrics.with(&s, period_s);
             self.flight.advance(&s, wind).map_err(|e| e.to_string())?;
         }
@@ -531,7 +543,7 @@ impl Model for ClosedLoop {
         // read (as the controller FMU of the three-FMU loop would report it).
         set_state(v, &self.flight.vehicle().state12());
         self.metrics = metrics;
-        self.cached = sample(&self.flight).ok();
+        self.cached = sample_into(&self.flight, &mut s).ok().map(|()| s);
         Ok(())
     }
 
@@ -545,8 +557,9 @@ impl Model for ClosedLoop {
     }
 
     fn load(&mut self, values: &[f64]) -> Result<(), String> {
-        if values.len() != Self::N_INTERNAL {
-            return Err(format!("{} internal values, expected {}", values.len(), Self::N_INTERNAL));
+        let expected = Metrics::N_F64 + self.flight.save_len();
+        if values.len() != expected {
+            return Err(format!("{} internal values, expected {expected}", values.len()));
         }
         let (m, f) = values.split_at(Metrics::N_F64);
         let metrics = Metrics::load(m)?;

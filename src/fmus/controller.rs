@@ -225,12 +225,13 @@ impl Model for SmcBpControllerFmu {
     const ON_DEMAND: Option<std::ops::RangeInclusive<u32>> = Some(vr::tau_x..=vr::mixer_saturated);
 
     /// The physical outputs of the U that [`Model::compute_outputs`] wrote.
-    fn compute_on_demand(&self, v: &mut Vars) {
+    fn compute_on_demand(&self, v: &mut Vars, _t_s: f64) -> Result<(), String> {
         let phys = self.boundary.physical([v.U1, v.U2, v.U3, v.U4]);
         [v.tau_x, v.tau_y, v.tau_z] = phys.torque_nm;
         [v.T1, v.T2, v.T3, v.T4] = phys.thrust_n;
         [v.w1, v.w2, v.w3, v.w4] = phys.speed_rad_s;
         v.mixer_saturated = if phys.mixer_saturated { 1.0 } else { 0.0 };
+        Ok(())
     }
 
     /// The tuning step on the sample at the step's start (docs/equations.md §5): G_k -> G_k+1.

@@ -219,9 +219,12 @@ impl Model for Plant {
         Ok(Plant { options, vehicle, started: false })
     }
 
-    /// The outputs beside the state: body rates, quaternion, rotor speeds, internal wind and
-    /// the measurements.
-    fn compute_outputs(&self, v: &mut Vars, t_s: f64) -> Result<(), String> {
+    /// The outputs beside the state (body rates, quaternion, rotor speeds, internal wind and
+    /// the measurements): computed only when a host reads one of them (the paper loop reads
+    /// the state alone, which each step writes).
+    const ON_DEMAND: Option<std::ops::RangeInclusive<u32>> = Some(vr::p..=vr::meas_r);
+
+    fn compute_on_demand(&self, v: &mut Vars, t_s: f64) -> Result<(), String> {
         let o = if self.started {
             self.vehicle.outputs()
         } else {

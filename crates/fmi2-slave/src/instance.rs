@@ -713,10 +713,11 @@ impl<M: Model> Instance<M> {
     #[cold]
     #[inline(never)]
     fn compute_on_demand(&mut self) -> Result<(), String> {
+        let t_s = self.clock.now();
         match self.model.as_ref().filter(|_| !self.params_dirty) {
-            Some(model) => model.compute_on_demand(&mut self.vars),
+            Some(model) => model.compute_on_demand(&mut self.vars, t_s)?,
             None => match M::configure(&self.vars) {
-                Ok(m) => m.compute_on_demand(&mut self.vars),
+                Ok(m) => m.compute_on_demand(&mut self.vars, t_s)?,
                 Err(e) => return Err(e.describe(&self.vars)),
             },
         }
@@ -979,8 +980,8 @@ impl<M: Model> Instance<M> {
         let n_internal = r.u32()? as usize;
         let configured = flags & 4 != 0;
         let expected = if configured { M::N_INTERNAL } else { 0 };
-        if n_internal != expected {
-            return Err(format!("FMU state holds {n_internal} internal values, expected {expected}"));
+        if n_internal > expected || (!configured && n_internal > 0) {
+            return Err(format!("FMU state holds {n_internal} internal values, expected at most {expected}"));
         }
         let mut internal = Vec::with_capacity(n_internal);
         for _ in 0..n_internal {

@@ -396,16 +396,20 @@ pub trait Model: Clone + Send + std::fmt::Debug + 'static {
     /// them, after the other calculated outputs are current.
     const ON_DEMAND: Option<std::ops::RangeInclusive<u32>> = None;
 
-    /// Compute the [`Model::ON_DEMAND`] outputs from the other calculated outputs in `vars`.
-    fn compute_on_demand(&self, _vars: &mut Self::Vars) {}
+    /// Compute the [`Model::ON_DEMAND`] outputs at `time_s`; the other calculated outputs in
+    /// `vars` are current.
+    fn compute_on_demand(&self, _vars: &mut Self::Vars, _time_s: f64) -> Result<(), String> {
+        Ok(())
+    }
 
     /// Advance from `t_s` to `t_s + h_s`. The calculated outputs in `vars` are those at `t_s`
     /// for the current inputs (the runtime computes them first when they are not current).
     fn do_step(&mut self, vars: &mut Self::Vars, t_s: f64, h_s: f64) -> Result<(), String>;
 
-    /// Number of internal `f64` values in [`Model::save`].
+    /// The most internal `f64` values [`Model::save`] writes.
     const N_INTERNAL: usize = 0;
-    /// Internal state beyond the variables (for FMU state), exactly `N_INTERNAL` values.
+    /// Internal state beyond the variables (for FMU state and the runtime's backup of a step),
+    /// at most `N_INTERNAL` values; how many may depend on the parameters (e.g. a delay line).
     fn save(&self, _out: &mut Vec<f64>) {}
     /// Restore what [`Model::save`] wrote (called on a model freshly built by `configure`).
     fn load(&mut self, _values: &[f64]) -> Result<(), String> {

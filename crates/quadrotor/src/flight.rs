@@ -53,7 +53,7 @@ impl FlightConfig {
 }
 
 /// One sample k of the loop, as computed before its step.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct FlightSample {
     pub k: u64,
     /// t_k \[s\]
@@ -176,36 +176,41 @@ impl Flight {
 
     /// Sample k: reference, controller output on the measured state, rotor commands. Pure.
     pub fn sample(&self) -> Result<FlightSample, FlightError> {
+        let mut s = FlightSample::default();
+        self.sample_into(&mut s)?;
+        Ok(s)
+    }
+
+    /// [`Flight::sample`] written into `s` (a loop that keeps one sample avoids moving it
+    /// around); on error `s` is partly written.
+    #[inline]
+    pub fn sample_into(&self, s: &mut FlightSample) -> Result<(), FlightError> {
         let (k, t_s) = (self.k, self.time());
-        let state = self.vehicle.state12();
+        s.k = k;
+        s.t_s = t_s;
+        s.state = self.vehicle.state12();
         // Transparent sensors measure the true state (what `Vehicle::measured` gives then).
-        let measured = if self.vehicle.options().sensors.is_transparent() {
-            state
+        s.measured = if self.vehicle.sensors_transparent() {
+            s.state
         } else {
             State::from_column_slice(&self.vehicle.measured()[..12])
         };
-        let reference = self.config.trajectory.update(t_s);
-        let output =
-            self.controller.output(&reference, &measured).map_err(|error| FlightError::Controller { k, t_s, error })?;
-        let (w_cmd, rotors_saturated) = match &self.mixer {
+        s.reference = self.config.trajectory.update(t_s);
+        s.output = self.controller.output(&s.reference, &s.measured).map_err(|error| FlightError::Controller {
+            k,
+            t_s,
+            error,
+        })?;
+        (s.w_cmd, s.rotors_saturated) = match &self.mixer {
             None => ([0.0; 4], false),
             Some(mixer) => {
-                let (n, u) = (&self.config.controller.nominal, &output.u);
+                let (n, u) = (&self.config.controller.nominal, &s.output.u);
                 let mix = mixer.mix(u[0], [n.l_m * u[1], n.l_m * u[2], n.d * u[3]]);
                 (mix.speed_rad_s, mix.saturated)
             }
         };
-        Ok(FlightSample {
-            k,
-            t_s,
-            state,
-            measured,
-            reference,
-            output,
-            w_cmd,
-            rotors_saturated,
-            rotor_speeds: self.vehicle.rotor_speeds(),
-        })
+        s.rotor_speeds = self.vehicle.rotor_speeds();
+        Ok(())
     }
 
     /// Tune on `s` (which must be [`Flight::sample`] of the current sample) and step the
@@ -213,17 +218,25 @@ impl Flight {
     /// On error nothing changes.
     pub fn advance(&mut self, s: &FlightSample, wind: [f64; 3]) -> Result<(), FlightError> {
         let (k, t_s) = (self.k, self.time());
-        let mut controller = self.controller;
-        controller.tune(&s.output).map_err(|error| FlightError::Controller { k, t_s, error })?;
+        // Both steps are atomic (on error nothing changed); a failed vehicle step puts the
+        // tuner back.
+        let before = self.controller.adaptive_state();
+        self.controller.tune(&s.output).map_err(|error| FlightError::Controller { k, t_s, error })?;
         let inputs = PlantInputs { u: s.output.u, w_cmd: s.w_cmd, wind };
-        // Vehicle::step is atomic: on error the vehicle is unchanged.
-        self.vehicle.step(t_s, self.config.period_s, &inputs).map_err(|error| FlightError::Plant { k, t_s, error })?;
-        self.controller = controller;
+        if let Err(error) = self.vehicle.step(t_s, self.config.period_s, &inputs) {
+            self.controller.restore(before);
+            return Err(FlightError::Plant { k, t_s, error });
+        }
         self.k += 1;
         Ok(())
     }
 
-    /// Append the progress as [`Flight::N_SAVE_F64`] finite values: k, t_0, the tuner, the
+    /// The values [`Flight::save`] writes (at most [`Flight::N_SAVE_F64`]).
+    pub fn save_len(&self) -> usize {
+        2 + Controller::N_STATE_F64 + self.vehicle.save_len()
+    }
+
+    /// Append the progress as [`Flight::save_len`] finite values: k, t_0, the tuner, the
     /// vehicle (generators included).
     pub fn save(&self, out: &mut Vec<f64>) {
         out.push(self.k as f64);
@@ -241,8 +254,8 @@ impl Flight {
     /// Restore what [`Flight::save`] wrote, into a loop with the same configuration. On error
     /// nothing changes.
     pub fn load(&mut self, v: &[f64]) -> Result<(), String> {
-        if v.len() != Self::N_SAVE_F64 {
-            return Err(format!("flight state: {} values, expected {}", v.len(), Self::N_SAVE_F64));
+        if v.len() != self.save_len() {
+            return Err(format!("flight state: {} values, expected {}", v.len(), self.save_len()));
         }
         let (k, t0) = (v[0], v[1]);
         if !((0.0..9e15).contains(&k) && k.fract() == 0.0 && t0.is_finite()) {
@@ -326,7 +339,8 @@ mod tests {
         }
         let mut saved = Vec::new();
         f.save(&mut saved);
-        assert_eq!(saved.len(), Flight::N_SAVE_F64);
+        assert_eq!(saved.len(), f.save_len());
+        assert!(saved.len() <= Flight::N_SAVE_F64);
         let mut g = Flight::new(cfg, 0.0).unwrap();
         g.load(&saved).unwrap();
         for _ in 0..300 {

@@ -143,7 +143,8 @@ mod tests {
         assert!(f.controller().option_state().int_z != 0.0 && f.controller().option_state().rates[0] != 0.0);
         let mut saved = Vec::new();
         f.save(&mut saved);
-        assert_eq!(saved.len(), Flight::N_SAVE_F64);
+        assert_eq!(saved.len(), f.save_len());
+        assert!(saved.len() <= Flight::N_SAVE_F64);
         let mut g = Flight::new(cfg, 0.0).unwrap();
         g.load(&saved).unwrap();
         for _ in 0..500 {

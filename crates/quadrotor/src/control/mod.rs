@@ -195,6 +195,18 @@ impl Controller {
         Ok(())
     }
 
+    /// The adapting part (tuner and option state), to put back with [`Controller::restore`]:
+    /// a loop that must undo a tuning step keeps this instead of a copy of the controller.
+    pub(crate) fn adaptive_state(&self) -> (TunerState, OptionState) {
+        (self.tuner, self.extra)
+    }
+
+    /// Put back what [`Controller::adaptive_state`] returned.
+    pub(crate) fn restore(&mut self, (tuner, extra): (TunerState, OptionState)) {
+        self.tuner = tuner;
+        self.extra = extra;
+    }
+
     /// Serialize the internal state (bit-exact) into `out[..N_STATE_F64]`.
     pub fn to_f64s(&self, out: &mut [f64]) -> Result<(), ControlError> {
         if out.len() < Self::N_STATE_F64 {

@@ -199,6 +199,8 @@ const MOTOR_NAMES: [&str; 4] = ["w1", "w2", "w3", "w4"];
 pub struct Vehicle {
     opts: PlantOptions,
     paper_path: bool,
+    /// The sensors measure the truth (no noise, bias or delay): cached from the options.
+    transparent: bool,
     body: Body,
     motors: [f64; 4],
     /// Output Euler angles (rigid body: unwrapped from the quaternion's).
@@ -244,6 +246,7 @@ impl Vehicle {
         let mut v = Vehicle {
             opts,
             paper_path: opts.is_paper_path(),
+            transparent: opts.sensors.is_transparent(),
             body,
             motors,
             euler,
@@ -301,10 +304,16 @@ impl Vehicle {
         self.opts.airframe.rotors.forward(&self.motors)
     }
 
+    /// True when the sensors measure the truth (no noise, bias or delay).
+    #[inline]
+    pub fn sensors_transparent(&self) -> bool {
+        self.transparent
+    }
+
     /// The current (delayed, noisy) measurement. With transparent sensors (no noise, bias or
     /// delay) it is the truth, and no sample is taken in a step.
     pub fn measured(&self) -> [f64; N_CHANNELS] {
-        if self.sensors.params().is_transparent() {
+        if self.transparent {
             self.truth()
         } else {
             *self.sensors.measured()
@@ -345,6 +354,19 @@ impl Vehicle {
         if ratio.is_nan() || ratio > MAX_SUBSTEPS as f64 {
             return Err(StepError::TooManySubsteps { h_s: h, max_step_s: max_step });
         }
+        if self.paper_path && !self.wind.has_turbulence() {
+            // The paper plant in place (no wind state to advance, nothing to copy).
+            let Body::Paper(x) = &mut self.body else { unreachable!("the paper path has a paper state") };
+            let mut next = *x;
+            advance(&self.opts.airframe.plant, &mut next, &inp.u, t0_s, h, max_step)?;
+            *x = next;
+            self.t_s = t0_s + h;
+            if !self.transparent {
+                let truth = self.truth();
+                self.sensors.sample(&truth);
+            }
+            return Ok(());
+        }
         let mut wind = self.wind;
         let (body, motors) = if self.paper_path {
             let Body::Paper(mut x) = self.body else { unreachable!("the paper path has a paper state") };
@@ -363,7 +385,7 @@ impl Vehicle {
             let raw = euler_from_quat(rb::quat(x));
             self.euler = [unwrap(raw[0], self.euler[0]), raw[1], unwrap(raw[2], self.euler[2])];
         }
-        if !self.sensors.params().is_transparent() {
+        if !self.transparent {
             let truth = self.truth();
             self.sensors.sample(&truth);
         }
@@ -478,7 +500,13 @@ impl Vehicle {
         Ok((body, motors))
     }
 
-    /// Append the whole state as [`Vehicle::N_SAVE_F64`] finite values: time, body (13 slots;
+    /// The values [`Vehicle::save`] writes with these options (at most [`Vehicle::N_SAVE_F64`]:
+    /// the sensors' delay line has `delay + 1` samples).
+    pub fn save_len(&self) -> usize {
+        21 + Wind::N_SAVE_F64 + self.sensors.save_len()
+    }
+
+    /// Append the whole state as [`Vehicle::save_len`] finite values: time, body (13 slots;
     /// the paper state uses 12), motor speeds, output Euler angles, wind/turbulence generator,
     /// sensors (generator, delay line).
     pub fn save(&self, out: &mut Vec<f64>) {
@@ -499,8 +527,8 @@ impl Vehicle {
     /// Restore what [`Vehicle::save`] wrote, into a vehicle built with the same options. On
     /// error nothing changes.
     pub fn load(&mut self, v: &[f64]) -> Result<(), String> {
-        if v.len() != Self::N_SAVE_F64 {
-            return Err(format!("plant state: {} values, expected {}", v.len(), Self::N_SAVE_F64));
+        if v.len() != self.save_len() {
+            return Err(format!("plant state: {} values, expected {}", v.len(), self.save_len()));
         }
         if !v[..21].iter().all(|x| x.is_finite()) {
             return Err("plant state: non-finite value".into());
@@ -802,8 +830,9 @@ mod tests {
             assert!(v.wind_internal() != [1.0, 0.5, 0.0]);
             let mut saved = Vec::new();
             v.save(&mut saved);
-            assert_eq!(saved.len(), Vehicle::N_SAVE_F64);
-            assert_eq!(Vehicle::N_SAVE_F64, 1579, "docs/plant-options.md §7 gives the layout");
+            // docs/plant-options.md §7 gives the layout: 38 + 26 + 15 (delay + 1), delay 3 here.
+            assert_eq!(saved.len(), 38 + 26 + 15 * 4);
+            assert_eq!(Vehicle::N_SAVE_F64, 38 + 26 + 15 * 101);
             assert!(saved.iter().all(|x| x.is_finite()));
             let k_saved = k;
             let mut trace_a = Vec::new();

@@ -112,8 +112,14 @@ pub struct Sensors {
 }
 
 impl Sensors {
-    /// Values [`Sensors::save`] writes (fixed: the delay line is saved at its maximum length).
+    /// The most values [`Sensors::save`] writes (a delay line of the maximum length).
     pub const N_SAVE_F64: usize = Rng::N_SAVE_F64 + 1 + N_CHANNELS * (MAX_DELAY_SAMPLES + 2);
+
+    /// The values [`Sensors::save`] writes for these parameters: the generator, the head, the
+    /// current output and the delay line of `delay + 1` samples.
+    pub fn save_len(&self) -> usize {
+        Rng::N_SAVE_F64 + 1 + N_CHANNELS * (self.buffer.len() + 1)
+    }
 
     /// The sensors primed with a first sample of `truth`. `params` must be valid.
     pub fn new(params: SensorParams, truth: &[f64; N_CHANNELS]) -> Sensors {
@@ -170,18 +176,15 @@ impl Sensors {
         self.rng.save(out);
         out.push(self.head as f64);
         out.extend(self.current);
-        for i in 0..=MAX_DELAY_SAMPLES {
-            match self.buffer.get(i) {
-                Some(b) => out.extend(b),
-                None => out.extend([0.0; N_CHANNELS]),
-            }
+        for b in &self.buffer {
+            out.extend(b);
         }
     }
 
     /// Restore what [`Sensors::save`] wrote into sensors built with the same parameters.
     pub fn load(&mut self, v: &[f64]) -> Result<(), String> {
-        if v.len() != Self::N_SAVE_F64 {
-            return Err(format!("sensor state: {} values, expected {}", v.len(), Self::N_SAVE_F64));
+        if v.len() != self.save_len() {
+            return Err(format!("sensor state: {} values, expected {}", v.len(), self.save_len()));
         }
         let (rng, rest) = v.split_at(Rng::N_SAVE_F64);
         let rng = Rng::load(rng)?;
@@ -314,7 +317,8 @@ mod tests {
         }
         let mut saved = Vec::new();
         s.save(&mut saved);
-        assert_eq!(saved.len(), Sensors::N_SAVE_F64);
+        assert_eq!(saved.len(), 11 + 15 * (4 + 2));
+        assert!(saved.len() <= Sensors::N_SAVE_F64);
         let mut back = Sensors::new(p, &truth(0));
         back.load(&saved).unwrap();
         assert_eq!(back, s);

@@ -388,6 +388,12 @@ impl Wind {
         self.turbulence.as_ref()
     }
 
+    /// True when there is turbulence to advance (the rest of the wind has no state).
+    #[inline]
+    pub fn has_turbulence(&self) -> bool {
+        self.turbulence.is_some()
+    }
+
     /// Bring the turbulence to time `t`.
     #[inline]
     pub fn advance_to(&mut self, t: f64) -> Result<(), StepError> {
