@@ -979,9 +979,22 @@ impl<M: Model> Instance<M> {
         }
         let n_internal = r.u32()? as usize;
         let configured = flags & 4 != 0;
-        let expected = if configured { M::N_INTERNAL } else { 0 };
-        if n_internal > expected || (!configured && n_internal > 0) {
-            return Err(format!("FMU state holds {n_internal} internal values, expected at most {expected}"));
+        let params_dirty = flags & 2 != 0;
+        // How many a model of these parameters saves (the count may depend on them).
+        let mut fresh = None;
+        let expected = if !configured {
+            0
+        } else if params_dirty {
+            M::N_INTERNAL.min(n_internal)
+        } else {
+            let m = M::configure(&vars).map_err(|e| e.describe(&vars))?;
+            let mut probe = Vec::with_capacity(M::N_INTERNAL);
+            m.save(&mut probe);
+            fresh = Some(m);
+            probe.len()
+        };
+        if n_internal != expected {
+            return Err(format!("FMU state holds {n_internal} internal values, expected {expected}"));
         }
         let mut internal = Vec::with_capacity(n_internal);
         for _ in 0..n_internal {
@@ -997,15 +1010,14 @@ impl<M: Model> Instance<M> {
         if r.pos != bytes.len() {
             return Err(format!("{} trailing bytes", bytes.len() - r.pos));
         }
-        let params_dirty = flags & 2 != 0;
         // A model saved while its parameters were dirty (older writers did that) is stale:
         // checked above for shape, then dropped, as `write_bytes` would have.
-        let model = if configured && !params_dirty {
-            let mut m = M::configure(&vars).map_err(|e| e.describe(&vars))?;
-            m.load(&internal)?;
-            Some(m)
-        } else {
-            None
+        let model = match fresh {
+            Some(mut m) => {
+                m.load(&internal)?;
+                Some(m)
+            }
+            None => None,
         };
         if model.is_none() && !params_dirty && !matches!(state, FmiState::Instantiated) {
             return Err(format!("FMU state in state {state:?} has no configured model"));
