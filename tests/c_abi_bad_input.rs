@@ -261,12 +261,15 @@ fn non_positive_parameters_are_rejected() {
     assert_eq!(fmu.get_real(&[vr::m, vr::Ix, vr::max_step]).1, vec![2.0, 0.5, 1e-4]);
 }
 
+/// A set call on an instance, returning its status.
+type SetCall<'a> = Box<dyn FnOnce(&Fmu) -> i32 + 'a>;
+
 #[test]
 fn parameters_cannot_be_set_after_initialization() {
     for info in VARIABLES.iter().filter(|v| format!("{:?}", v.causality) == "Parameter") {
         let needle = format!("variable {} ", info.name);
         // A value within the declared range of each type, so that only the state refuses it.
-        let (call, set): (&str, Box<dyn FnOnce(&Fmu) -> i32>) = match info.ty {
+        let (call, set): (&str, SetCall) = match info.ty {
             VarType::Real => ("fmi2SetReal", Box::new(|f| f.set_real(&[info.vr], &[2.5]))),
             VarType::Integer => {
                 ("fmi2SetInteger", Box::new(|f| f.set_integer(&[info.vr], &[info.min.max(1.0) as i32])))

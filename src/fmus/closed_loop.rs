@@ -13,18 +13,16 @@
 //! period. The plant options and the `vehicle` preset rule: docs/plant-options.md §13.
 #![forbid(unsafe_code)]
 
+use super::plant_options::{self as shared, choices_of};
 use super::TuningVrs;
 use crate::generated::quadrotor_closed_loop::{vr, Vars};
 use fmi2_slave::model::{Model, ParamError};
-use quadrotor::control::mixer::{Mixer, MixerParams, Rotor};
+use quadrotor::control::mixer::Mixer;
 use quadrotor::control::{ControlOutput, ControllerConfig, Method, NominalParams, SmcParams, TuningParams};
-use quadrotor::dynamics::drag::DragParams;
-use quadrotor::dynamics::plant::{Actuation, Dynamics, PlantOptions};
-use quadrotor::dynamics::rotors::RotorParams;
-use quadrotor::dynamics::sensors::SensorParams;
+use quadrotor::dynamics::plant::{Actuation, PlantOptions};
+use quadrotor::dynamics::sensors::N_CHANNELS;
 use quadrotor::dynamics::vehicles::{Airframe, Preset};
-use quadrotor::dynamics::wind::{DrydenForm, DrydenParams, GustParams, WindParams};
-use quadrotor::dynamics::{PlantParams, State};
+use quadrotor::dynamics::State;
 use quadrotor::flight::{rotor_mixer, Flight, FlightConfig, FlightSample};
 use quadrotor::trajectory::{Waypoint, MAX_WAYPOINTS};
 
@@ -184,84 +182,13 @@ pub fn nominal(v: &Vars) -> NominalParams {
 /// The true vehicle: the explicit parameters (`vehicle` = paper) or the preset's airframe,
 /// with `g` from its parameter either way.
 pub fn airframe(v: &Vars) -> Airframe {
-    match preset(v) {
-        Preset::PaperTable1 => {
-            let rotor = |x_m, y_m, dir: i32| Rotor { x_m, y_m, dir: f64::from(dir) };
-            let k = v.k_thrust;
-            let geometry = MixerParams {
-                rotors: [
-                    rotor(v.rotor1_x, v.rotor1_y, v.rotor1_dir),
-                    rotor(v.rotor2_x, v.rotor2_y, v.rotor2_dir),
-                    rotor(v.rotor3_x, v.rotor3_y, v.rotor3_dir),
-                    rotor(v.rotor4_x, v.rotor4_y, v.rotor4_dir),
-                ],
-                k_thrust: k,
-                k_torque: v.k_torque,
-                // As the presets set them (the plant does not use them; `rotor_mixer` does).
-                thrust_min_n: k * v.w_min * v.w_min,
-                thrust_max_n: k * v.w_max * v.w_max,
-            };
-            Airframe {
-                plant: PlantParams { m_kg: v.m, l_m: v.l, ix: v.Ix, iy: v.Iy, iz: v.Iz, g: v.g, d: v.d },
-                rotors: RotorParams { geometry, tau_motor_s: v.tau_motor, w_min: v.w_min, w_max: v.w_max },
-                drag: DragParams {
-                    linear: [v.drag_lin_x, v.drag_lin_y, v.drag_lin_z],
-                    quadratic: [v.drag_quad_x, v.drag_quad_y, v.drag_quad_z],
-                    angular: [v.drag_ang_x, v.drag_ang_y, v.drag_ang_z],
-                },
-            }
-        }
-        p => {
-            let mut a = p.airframe();
-            a.plant.g = v.g;
-            a
-        }
-    }
+    shared::airframe(v.plant_options(), &choices_of!(v, [0.0; N_CHANNELS]))
 }
 
-/// An FMI Integer seed as the generators' u64 seed: its 32-bit two's-complement pattern
-/// (−1 is 4294967295), as QuadrotorPlant maps it.
-pub fn seed(v: i32) -> u64 {
-    u64::from(v as u32)
-}
-
-/// The plant options described by the parameter values (docs/plant-options.md).
+/// The plant options described by the parameter values (docs/plant-options.md §13; no
+/// sensor biases in this FMU).
 pub fn plant_options(v: &Vars) -> PlantOptions {
-    PlantOptions {
-        // Within the enumerations' items (checked when set).
-        dynamics: Dynamics::from_i32(v.dynamics).unwrap_or(Dynamics::Paper),
-        actuation: Actuation::from_i32(v.actuation).unwrap_or(Actuation::Direct),
-        airframe: airframe(v),
-        wind: WindParams {
-            mean: [v.wind_mean_x, v.wind_mean_y, v.wind_mean_z],
-            gust: GustParams {
-                start_s: v.gust_start,
-                duration_s: v.gust_duration,
-                amplitude: [v.gust_amp_x, v.gust_amp_y, v.gust_amp_z],
-            },
-            turbulence: DrydenParams {
-                sigma: [v.turb_sigma_u, v.turb_sigma_v, v.turb_sigma_w],
-                length_m: [v.turb_length_u, v.turb_length_v, v.turb_length_w],
-                airspeed_m_s: v.turb_airspeed,
-                sample_s: v.turb_sample,
-                seed: seed(v.turb_seed),
-                form: DrydenForm::from_i32(v.turb_form).unwrap_or(DrydenForm::MilF8785c),
-            },
-        },
-        sensors: SensorParams {
-            sigma_pos: v.noise_pos,
-            sigma_angle: v.noise_angle,
-            sigma_vel: v.noise_vel,
-            sigma_rate: v.noise_rate,
-            // Within 0..=100 (its declared range).
-            delay: usize::try_from(v.sensor_delay).unwrap_or(0),
-            seed: seed(v.sensor_seed),
-            ..SensorParams::PERFECT
-        },
-        ground: v.ground,
-        max_step_s: v.max_step,
-        initial_rotor_speeds: None,
-    }
+    shared::plant_options(v.plant_options(), &choices_of!(v, [0.0; N_CHANNELS]))
 }
 
 /// The value references of the parameters the controller's tuning rules relate.
@@ -302,20 +229,12 @@ const ROTOR_VRS: [u32; 16] = [
 fn check_options(v: &Vars, opts: &PlantOptions) -> Result<(), ParamError> {
     let explicit = preset(v) == Preset::PaperTable1;
     if explicit {
-        let dirs = [
+        shared::check_rotor_dirs([
             (v.rotor1_dir, vr::rotor1_dir),
             (v.rotor2_dir, vr::rotor2_dir),
             (v.rotor3_dir, vr::rotor3_dir),
             (v.rotor4_dir, vr::rotor4_dir),
-        ];
-        for (dir, at) in dirs {
-            if dir == 0 {
-                return Err(ParamError::new(
-                    &[at],
-                    "a rotor spins one way: +1 counter-clockwise seen from above, -1 clockwise",
-                ));
-            }
-        }
+        ])?;
         if v.w_min >= v.w_max {
             return Err(ParamError::new(&[vr::w_min, vr::w_max], "w_min must be below w_max"));
         }
@@ -615,6 +534,7 @@ is kept.</p>
 #[cfg(test)]
 mod tests {
     use super::*;
+    use quadrotor::dynamics::PlantParams;
 
     #[test]
     // The Reals sit behind `Vars`' Deref, so they cannot be set in a struct literal.

@@ -68,6 +68,7 @@ pub(crate) fn trajectory_of(
 pub mod closed_loop;
 pub mod controller;
 pub mod plant;
+pub mod plant_options;
 pub mod trajectory;
 
 /// Test-only model whose hooks panic on request (tests/robust_panic.rs).

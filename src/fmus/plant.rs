@@ -10,16 +10,13 @@
 //! the same start).
 #![forbid(unsafe_code)]
 
+use super::plant_options::{self as shared, choices_of};
 use crate::generated::quadrotor_plant::{vr, Vars};
 use fmi2_slave::model::{Model, ParamError};
-use quadrotor::control::mixer::{MixerParams, Rotor};
-use quadrotor::dynamics::drag::DragParams;
-use quadrotor::dynamics::plant::{Actuation, Dynamics, Outputs, PlantInputs, PlantOptions, Vehicle};
-use quadrotor::dynamics::rotors::RotorParams;
-use quadrotor::dynamics::sensors::SensorParams;
-use quadrotor::dynamics::vehicles::{Airframe, Preset};
-use quadrotor::dynamics::wind::{DrydenForm, DrydenParams, GustParams, Wind, WindParams};
-use quadrotor::dynamics::{PlantParams, State};
+use quadrotor::dynamics::plant::{Outputs, PlantInputs, PlantOptions, Vehicle};
+use quadrotor::dynamics::vehicles::Preset;
+use quadrotor::dynamics::wind::Wind;
+use quadrotor::dynamics::State;
 
 /// The configured plant.
 #[derive(Clone, Debug)]
@@ -47,66 +44,20 @@ const ROTOR_VRS: [u32; 12] = [
     vr::rotor4_dir,
 ];
 
-/// An FMI Integer seed as the generator's u64: its 32-bit two's-complement pattern
-/// (0 ..= 2^32 − 1; −1 is 4294967295), so distinct values give distinct seeds.
-pub fn seed(v: i32) -> u64 {
-    u64::from(v as u32)
-}
-
-/// The explicit airframe of `vehicle = paper`: m, l, Ix, Iy, Iz, g, d, the rotor model and the
-/// drag coefficients.
-fn explicit_airframe(v: &Vars) -> Result<Airframe, ParamError> {
-    let dirs = [
+/// The plant options described by the parameter values (docs/plant-options.md §12), after
+/// the rules the explicit rotor model must meet whatever the vehicle: rotor spins ±1 and
+/// w_min ≤ w_max. The Enumerations are within their items (checked when set).
+pub fn options(v: &Vars) -> Result<PlantOptions, ParamError> {
+    shared::check_rotor_dirs([
         (v.rotor1_dir, vr::rotor1_dir),
         (v.rotor2_dir, vr::rotor2_dir),
         (v.rotor3_dir, vr::rotor3_dir),
         (v.rotor4_dir, vr::rotor4_dir),
-    ];
-    for (dir, at) in dirs {
-        if dir == 0 {
-            return Err(ParamError::new(
-                &[at],
-                "a rotor spins one way: +1 counter-clockwise seen from above, -1 clockwise",
-            ));
-        }
-    }
+    ])?;
     if v.w_min > v.w_max {
         return Err(ParamError::new(&[vr::w_min, vr::w_max], "w_min must not exceed w_max"));
     }
-    let rotor = |x_m, y_m, dir: i32| Rotor { x_m, y_m, dir: f64::from(dir) };
-    let geometry = MixerParams {
-        rotors: [
-            rotor(v.rotor1_x, v.rotor1_y, v.rotor1_dir),
-            rotor(v.rotor2_x, v.rotor2_y, v.rotor2_dir),
-            rotor(v.rotor3_x, v.rotor3_y, v.rotor3_dir),
-            rotor(v.rotor4_x, v.rotor4_y, v.rotor4_dir),
-        ],
-        k_thrust: v.k_thrust,
-        k_torque: v.k_torque,
-        // Not used by the plant; as the presets set them.
-        thrust_min_n: v.k_thrust * v.w_min * v.w_min,
-        thrust_max_n: v.k_thrust * v.w_max * v.w_max,
-    };
-    Ok(Airframe {
-        plant: PlantParams { m_kg: v.m, l_m: v.l, ix: v.Ix, iy: v.Iy, iz: v.Iz, g: v.g, d: v.d },
-        rotors: RotorParams { geometry, tau_motor_s: v.tau_motor, w_min: v.w_min, w_max: v.w_max },
-        drag: DragParams {
-            linear: [v.drag_lin_x, v.drag_lin_y, v.drag_lin_z],
-            quadratic: [v.drag_quad_x, v.drag_quad_y, v.drag_quad_z],
-            angular: [v.drag_ang_x, v.drag_ang_y, v.drag_ang_z],
-        },
-    })
-}
-
-/// The plant options described by the parameter values (docs/plant-options.md section 11).
-/// The Enumerations are within their items (checked when set).
-pub fn options(v: &Vars) -> Result<PlantOptions, ParamError> {
-    let mut airframe = explicit_airframe(v)?;
-    let preset = Preset::from_i32(v.vehicle).unwrap_or(Preset::PaperTable1);
-    if preset != Preset::PaperTable1 {
-        airframe = Airframe { plant: PlantParams { g: v.g, ..preset.airframe().plant }, ..preset.airframe() };
-    }
-    let b = [
+    let bias = [
         v.bias_x,
         v.bias_y,
         v.bias_z,
@@ -123,40 +74,7 @@ pub fn options(v: &Vars) -> Result<PlantOptions, ParamError> {
         v.bias_q,
         v.bias_r,
     ];
-    Ok(PlantOptions {
-        dynamics: Dynamics::from_i32(v.dynamics).unwrap_or(Dynamics::Paper),
-        actuation: Actuation::from_i32(v.actuation).unwrap_or(Actuation::Direct),
-        airframe,
-        wind: WindParams {
-            mean: [v.wind_mean_x, v.wind_mean_y, v.wind_mean_z],
-            gust: GustParams {
-                start_s: v.gust_start,
-                duration_s: v.gust_duration,
-                amplitude: [v.gust_amp_x, v.gust_amp_y, v.gust_amp_z],
-            },
-            turbulence: DrydenParams {
-                sigma: [v.turb_sigma_u, v.turb_sigma_v, v.turb_sigma_w],
-                length_m: [v.turb_length_u, v.turb_length_v, v.turb_length_w],
-                airspeed_m_s: v.turb_airspeed,
-                sample_s: v.turb_sample,
-                seed: seed(v.turb_seed),
-                form: DrydenForm::from_i32(v.turb_form).unwrap_or(DrydenForm::MilF8785c),
-            },
-        },
-        sensors: SensorParams {
-            sigma_pos: v.noise_pos,
-            sigma_angle: v.noise_angle,
-            sigma_vel: v.noise_vel,
-            sigma_rate: v.noise_rate,
-            bias: b,
-            // Within 0..=100 (its declared range).
-            delay: usize::try_from(v.sensor_delay).unwrap_or(0),
-            seed: seed(v.sensor_seed),
-        },
-        ground: v.ground,
-        max_step_s: v.max_step,
-        initial_rotor_speeds: None,
-    })
+    Ok(shared::plant_options(v.plant_options(), &choices_of!(v, bias)))
 }
 
 /// The state variables (the outputs x .. psi_dot) as a [`State`].
