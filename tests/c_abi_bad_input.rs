@@ -607,10 +607,11 @@ fn serialize_into_a_too_small_buffer_is_rejected() {
     step_still_works(&fmu, H);
 }
 
-/// Field offsets of the serialized FMU-state format (version 1), as the tests understand it:
+/// Field offsets of the serialized FMU-state format (version 2), as the tests understand it:
 /// "QFMU", u16 version, u16 GUID length, GUID, u8 state, u8 flags, f64 start, f64 anchor,
 /// u64 n, f64 h, f64 stop, u32 count, the variables in value-reference order (Real f64,
-/// Integer i32, Boolean u8), u32 n_internal, n_internal f64, "END1"; little endian.
+/// Integer i32, Boolean u8), ceil(count/8) bytes of host-set bits, u32 n_internal,
+/// n_internal f64, "END1"; little endian.
 struct Layout {
     state: usize,
     flags: usize,
@@ -622,13 +623,15 @@ struct Layout {
     count: usize,
     /// (name, offset, type) per variable.
     vars: Vec<(&'static str, usize, VarType)>,
+    /// The first byte of the host-set bits.
+    host_set: usize,
     n_internal: usize,
     end: usize,
 }
 
 fn layout(bytes: &[u8]) -> Layout {
     assert_eq!(&bytes[..4], b"QFMU");
-    assert_eq!(u16::from_le_bytes([bytes[4], bytes[5]]), 1, "format version");
+    assert_eq!(u16::from_le_bytes([bytes[4], bytes[5]]), 2, "format version");
     let glen = u16::from_le_bytes([bytes[6], bytes[7]]) as usize;
     assert_eq!(&bytes[8..8 + glen], GUID.as_bytes());
     let o = 8 + glen;
@@ -644,6 +647,8 @@ fn layout(bytes: &[u8]) -> Layout {
             VarType::Boolean => 1,
         };
     }
+    let host_set = p;
+    p += VARIABLES.len().div_ceil(8);
     let n_internal = p;
     let ni = u32::from_le_bytes(bytes[p..p + 4].try_into().unwrap()) as usize;
     let end = p + 4 + 8 * ni;
@@ -658,6 +663,7 @@ fn layout(bytes: &[u8]) -> Layout {
         stop: o + 34,
         count,
         vars,
+        host_set,
         n_internal,
         end,
     }
@@ -709,7 +715,7 @@ fn deserialize_rejects_malformed_bytes() {
         b[i] ^= 0xff;
         add(format!("magic byte {i} flipped"), b, &["bad magic"]);
     }
-    for v in [0u16, 2, 0xffff] {
+    for v in [0u16, 1, 3, 0xffff] {
         let mut b = good.clone();
         b[4..6].copy_from_slice(&v.to_le_bytes());
         add(format!("version {v}"), b, &[&format!("format version {v} is not supported")]);
@@ -802,6 +808,13 @@ fn deserialize_rejects_malformed_bytes() {
     let mut b = good.clone();
     b[lay.end..].copy_from_slice(b"END2");
     add("bad end marker".into(), b, &["end marker"]);
+    // A host-set bit beyond the declared variables (format version 2).
+    let n_vars = VARIABLES.len();
+    if n_vars % 8 != 0 {
+        let mut b = good.clone();
+        b[lay.host_set + n_vars / 8] |= 1 << (n_vars % 8);
+        add("host-set bit beyond the variables".into(), b, &["host-set bit", "is set"]);
+    }
     // Random garbage, and random bytes after a valid header.
     let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
     for i in 0..300 {

@@ -232,6 +232,11 @@ fn emit_module(out: &mut String, model: &Model, guid: &str) {
     }
     emit!(
         out,
+        "/// The variables the host set since instantiation or reset (kept by the runtime).
+        pub set_by_host: HostSet,"
+    );
+    emit!(
+        out,
         "}}
         impl core::ops::Deref for Vars {{
             type Target = Reals;
@@ -254,7 +259,8 @@ fn emit_module(out: &mut String, model: &Model, guid: &str) {
     for v in &others {
         emit!(out, "{}: {},", v.name, start_of(v));
     }
-    emit!(out, "}} }} }}");
+    emit!(out, "set_by_host: HostSet::default(), }} }} }}");
+    emit!(out, "const _: () = assert!({n} <= HostSet::CAPACITY, \"more variables than HostSet holds\");");
 
     let save: String = computed_others.iter().map(|v| format!(", {n}: self.{n}", n = v.name)).collect();
     let restore: String = computed_others.iter().map(|v| format!("self.{n} = c.{n};", n = v.name)).collect();
@@ -276,6 +282,10 @@ fn emit_module(out: &mut String, model: &Model, guid: &str) {
             fn reals_mut(&mut self) -> &mut [f64] {{
                 bytemuck::cast_mut::<Reals, [f64; N_REALS]>(&mut self.reals)
             }}
+            #[inline(always)]
+            fn set_by_host(&self) -> &HostSet {{ &self.set_by_host }}
+            #[inline(always)]
+            fn set_by_host_mut(&mut self) -> &mut HostSet {{ &mut self.set_by_host }}
             type Computed = Computed;
             #[inline]
             fn computed(&self) -> Computed {{

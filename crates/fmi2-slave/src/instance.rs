@@ -2,7 +2,7 @@
 //! FMU state. Plain safe Rust; [`crate::ffi`] is the thin C shim in front of it.
 #![forbid(unsafe_code)]
 
-use crate::model::{all_finite, Access, Causality, Model, VarInfo, VarStore, VarType};
+use crate::model::{all_finite, Access, Causality, HostSet, Model, VarInfo, VarStore, VarType};
 
 /// fmi2Status.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -419,8 +419,9 @@ impl Clock {
     }
 }
 
-/// Serialized FMU-state byte format version.
-pub const FORMAT_VERSION: u16 = 1;
+/// Serialized FMU-state byte format version. Version 2 added, after the variables, the
+/// [`HostSet`] bits (ceil(count/8) bytes: which variables the host set).
+pub const FORMAT_VERSION: u16 = 2;
 const MAGIC: &[u8; 4] = b"QFMU";
 const END: &[u8; 4] = b"END1";
 
@@ -454,6 +455,10 @@ pub struct Instance<M: Model> {
     /// The model declares calculated variables (`initial = calculated`), which
     /// [`Model::compute_outputs`] writes.
     has_calculated: bool,
+    /// The [`Model::warning`] conditions reported since instantiation or reset (one bit each).
+    warned: u64,
+    /// A warning was logged during the current call: it returns `fmi2Warning`.
+    warning_pending: bool,
 }
 
 impl<M: Model> Instance<M> {
@@ -474,6 +479,8 @@ impl<M: Model> Instance<M> {
             saved: Vec::with_capacity(M::N_INTERNAL),
             saved_current: false,
             has_calculated: M::Vars::access().iter().any(|a| a.flags & Access::CALCULATED != 0),
+            warned: 0,
+            warning_pending: false,
         }
     }
 
@@ -565,6 +572,7 @@ impl<M: Model> Instance<M> {
     }
 
     fn mark_set(&mut self, info: &VarInfo) {
+        self.vars.set_by_host_mut().insert(info.vr);
         match info.causality {
             Causality::Parameter => {
                 self.params_dirty = true;
@@ -595,6 +603,9 @@ impl<M: Model> Instance<M> {
     fn set_while_stepping(&mut self, call: Call, vrs: &[u32], apply: impl FnOnce(&mut M::Vars)) -> Status {
         let before = self.vars.clone();
         apply(&mut self.vars);
+        for &vr in vrs {
+            self.vars.set_by_host_mut().insert(vr);
+        }
         // A model configured for the current parameters carries its state over. Without one
         // (an FMU state restored with parameters pending, as older versions wrote them), the
         // state is gone already: configure afresh, which checks the same rules.
@@ -703,6 +714,7 @@ impl<M: Model> Instance<M> {
                 self.vars.restore_computed(&backup);
                 self.outputs_dirty = dirty_before;
                 self.on_demand_current = false;
+                self.warning_pending = false;
                 Err(self.err(format!("{}: {msg}", call.name())))
             }
         }
@@ -741,7 +753,33 @@ impl<M: Model> Instance<M> {
         result.and_then(|()| Self::first_non_finite(&self.vars, None, &mut self.internal).map_or(Ok(()), Err))?;
         self.outputs_dirty = false;
         self.on_demand_current = false;
+        self.check_warning();
         Ok(())
+    }
+
+    /// Log the configured model's [`Model::warning`], if one not reported yet holds: once per
+    /// condition and instance, whatever the debug logging (as errors), and the call returns
+    /// `fmi2Warning`.
+    #[inline]
+    fn check_warning(&mut self) {
+        let Some(model) = self.model.as_ref().filter(|_| !self.params_dirty) else {
+            return;
+        };
+        if let Some((bit, msg)) = model.warning(&self.vars, self.warned) {
+            self.warned |= 1u64 << (bit % 64);
+            self.warning_pending = true;
+            (self.logger)(Status::Warning, "logStatusWarning", &msg);
+        }
+    }
+
+    /// `fmi2OK`, or `fmi2Warning` when the call logged a warning.
+    #[inline]
+    fn ok_or_warning(&mut self) -> Status {
+        if std::mem::take(&mut self.warning_pending) {
+            Status::Warning
+        } else {
+            Status::Ok
+        }
     }
 
     /// One step of the configured model from `t_s`: the calculated outputs at `t_s` first (the
@@ -870,6 +908,7 @@ impl<M: Model> Instance<M> {
                 VarType::Boolean => out.push(self.vars.get_boolean(info.vr).unwrap_or(false) as u8),
             }
         }
+        self.vars.set_by_host().to_bytes(vars.len(), &mut out);
         let mut internal = Vec::with_capacity(M::N_INTERNAL);
         if let Some(m) = model {
             m.save(&mut internal);
@@ -976,6 +1015,7 @@ impl<M: Model> Instance<M> {
                 }
             }
         }
+        *vars.set_by_host_mut() = HostSet::from_bytes(infos.len(), r.take(infos.len().div_ceil(8))?)?;
         let n_internal = r.u32()? as usize;
         let configured = flags & 4 != 0;
         let expected = if configured { M::N_INTERNAL } else { 0 };
@@ -1207,6 +1247,7 @@ impl<M: Model> Component for Instance<M> {
         self.clock = Clock::new(0.0);
         self.stop_s = None;
         self.state = FmiState::Instantiated;
+        self.warned = 0;
         Status::Ok
     }
 
@@ -1260,7 +1301,7 @@ impl<M: Model> Component for Instance<M> {
             }
             i += len;
         }
-        Status::Ok
+        self.ok_or_warning()
     }
 
     fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
@@ -1270,7 +1311,7 @@ impl<M: Model> Component for Instance<M> {
         for (o, vr) in out.iter_mut().zip(vrs) {
             *o = self.vars.get_integer(*vr).unwrap_or(0);
         }
-        Status::Ok
+        self.ok_or_warning()
     }
 
     fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Status {
@@ -1280,7 +1321,7 @@ impl<M: Model> Component for Instance<M> {
         for (o, vr) in out.iter_mut().zip(vrs) {
             *o = self.vars.get_boolean(*vr).unwrap_or(false);
         }
-        Status::Ok
+        self.ok_or_warning()
     }
 
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
@@ -1335,6 +1376,10 @@ impl<M: Model> Component for Instance<M> {
         if n > 0 {
             self.outputs_dirty = true;
             self.params_dirty |= any_flags & Access::PARAMETER != 0;
+            let set = self.vars.set_by_host_mut();
+            for &vr in vrs {
+                set.insert(vr);
+            }
         }
         Status::Ok
     }
@@ -1437,11 +1482,13 @@ impl<M: Model> Component for Instance<M> {
                 std::mem::swap(&mut self.internal, &mut self.saved);
                 self.clock.advance(h_s);
                 self.outputs_dirty = true;
-                Status::Ok
+                self.check_warning();
+                self.ok_or_warning()
             }
             Err(msg) => {
                 self.vars.restore_computed(&vars_before);
                 self.outputs_dirty = dirty_before;
+                self.warning_pending = false;
                 let s = self.err(format!("fmi2DoStep: step from t = {now} s with h = {h_s} s failed: {msg}"));
                 self.state = FmiState::Error;
                 match M::configure(&self.vars)

@@ -219,6 +219,9 @@ pub trait VarStore: Clone + Default + Send + std::fmt::Debug + 'static {
         }
     }
     fn get_integer(&self, vr: u32) -> Option<i32>;
+    /// The variables the host set since instantiation or the last reset ([`HostSet`]).
+    fn set_by_host(&self) -> &HostSet;
+    fn set_by_host_mut(&mut self) -> &mut HostSet;
     fn set_integer(&mut self, vr: u32, value: i32) -> bool;
     fn get_boolean(&self, vr: u32) -> Option<bool>;
     fn set_boolean(&mut self, vr: u32, value: bool) -> bool;
@@ -250,6 +253,62 @@ pub trait VarStore: Clone + Default + Send + std::fmt::Debug + 'static {
     #[inline]
     fn computed_reals_finite(&self) -> bool {
         all_finite(&self.reals()[..Self::N_COMPUTED_REALS])
+    }
+}
+
+/// Which variables the host set (fmi2SetReal, fmi2SetInteger, fmi2SetBoolean, accepted)
+/// since instantiation or the last reset, by value reference. The runtime keeps it in every
+/// `Vars` (the field `set_by_host`) and saves it with the FMU state; a model reads it where a
+/// parameter's default depends on another parameter (an explicitly set value wins over a
+/// profile's, docs/equations.md §8.10) or to tell an input the host never set.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct HostSet {
+    words: [u64; HostSet::WORDS],
+}
+
+impl HostSet {
+    const WORDS: usize = 8;
+    /// Most value references a model may declare (checked in the generated code).
+    pub const CAPACITY: usize = 64 * HostSet::WORDS;
+
+    /// True when the host set `vr`.
+    #[inline]
+    pub fn contains(&self, vr: u32) -> bool {
+        let i = vr as usize;
+        self.words.get(i / 64).is_some_and(|w| w & (1 << (i % 64)) != 0)
+    }
+
+    /// Record that the host set `vr` (a reference beyond [`HostSet::CAPACITY`] is ignored).
+    #[inline]
+    pub fn insert(&mut self, vr: u32) {
+        let i = vr as usize;
+        if let Some(w) = self.words.get_mut(i / 64) {
+            *w |= 1 << (i % 64);
+        }
+    }
+
+    /// The first `n` bits as ceil(n/8) bytes, little endian (the FMU-state format).
+    pub fn to_bytes(&self, n: usize, out: &mut Vec<u8>) {
+        for b in 0..n.div_ceil(8) {
+            out.push((self.words[b / 8] >> (8 * (b % 8))) as u8);
+        }
+    }
+
+    /// Inverse of [`HostSet::to_bytes`]; bits at or beyond `n` must be clear.
+    pub fn from_bytes(n: usize, bytes: &[u8]) -> Result<HostSet, String> {
+        if n > HostSet::CAPACITY || bytes.len() != n.div_ceil(8) {
+            return Err(format!("host-set bits: {} bytes for {n} variables", bytes.len()));
+        }
+        let mut s = HostSet::default();
+        for (b, &byte) in bytes.iter().enumerate() {
+            s.words[b / 8] |= u64::from(byte) << (8 * (b % 8));
+        }
+        for vr in n..n.div_ceil(8) * 8 {
+            if s.contains(vr as u32) {
+                return Err(format!("host-set bit {vr} is set, but only {n} variables are declared"));
+            }
+        }
+        Ok(s)
     }
 }
 
@@ -410,5 +469,15 @@ pub trait Model: Clone + Send + std::fmt::Debug + 'static {
     /// Restore what [`Model::save`] wrote (called on a model freshly built by `configure`).
     fn load(&mut self, _values: &[f64]) -> Result<(), String> {
         Ok(())
+    }
+
+    /// A condition worth an `fmi2Warning` in the current variables, if any, that is not yet in
+    /// `warned`: its number (0..=63) and the log line (naming the variable and its value). The
+    /// runtime asks after every successful output computation and step, logs the line under
+    /// `logStatusWarning`, returns `fmi2Warning` from that call and adds the number to
+    /// `warned`, so each condition is reported once per instance (a reset clears `warned`; an
+    /// FMU state does not hold it). A warning changes no value. None by default.
+    fn warning(&self, _vars: &Self::Vars, _warned: u64) -> Option<(u32, String)> {
+        None
     }
 }
