@@ -51,6 +51,8 @@
     <Unit name="N.s2/rad2"><BaseUnit kg="1" m="1" rad="-2"/></Unit>
     <Unit name="N.m.s2/rad2"><BaseUnit kg="1" m="2" rad="-2"/></Unit>
     <Unit name="1"><BaseUnit/></Unit>
+    <Unit name="1/s2"><BaseUnit s="-2"/></Unit>
+    <Unit name="s"><BaseUnit s="1"/></Unit>
   </UnitDefinitions>
 
   <TypeDefinitions>
@@ -59,6 +61,13 @@
         <Item name="two_smc" value="1" description="2-SMC: fixed gains, zero desired roll and pitch"/>
         <Item name="standard_bp" value="2" description="Standard BP network tuning (Eq 15), zero desired roll and pitch"/>
         <Item name="improved_bp" value="3" description="Improved BP (variable learning rate and momentum, Eq 18-20) with decoupled desired roll and pitch (Eq 6-7)"/>
+        <Item name="se3" value="4" description="Not part of the paper: the geometric SE(3) tracking controller of Lee, Leok and McClamroch (2010), gains from the nominal model (docs/equations.md section 8.8)"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="Profile">
+      <Enumeration>
+        <Item name="paper" value="1" description="The paper: its law and Table 2 gains, every option beyond the paper off"/>
+        <Item name="deployable" value="2" description="Every option on, with gains and limits for a realistic vehicle scaled by the nominal mass and inertia (docs/equations.md section 8.10); a parameter the host sets keeps its value"/>
       </Enumeration>
     </SimpleType>
     <SimpleType name="Frame">
@@ -141,7 +150,7 @@
     <ScalarVariable name="phi_d" valueReference="44" causality="output" variability="continuous" initial="calculated" description="Desired roll angle (Eq 6; 0 for 2-SMC and standard BP)"><Real unit="rad"/></ScalarVariable>
     <ScalarVariable name="theta_d" valueReference="45" causality="output" variability="continuous" initial="calculated" description="Desired pitch angle (Eq 7; 0 for 2-SMC and standard BP)"><Real unit="rad"/></ScalarVariable>
     <!-- parameters: tunable (set while stepping, they act from the current sample on and the tuner keeps its adapted state; docs/simulink.md) are the nominal m, Ix, Iy, Iz, the Table 2 gains, the tuning constants and bounds and thrust_floor; fixed are method, l, g, d, the start values c_z0, eps_z0, c_psi0, eps_psi0 and the boundary (frame, rates, rotors) -->
-    <ScalarVariable name="method" valueReference="46" causality="parameter" variability="fixed" initial="exact" description="Control method: 1 two_smc (fixed gains, zero desired roll/pitch), 2 standard_bp (Eq 15 tuning, zero desired roll/pitch), 3 improved_bp (the paper's method)"><Enumeration declaredType="Method" start="3"/></ScalarVariable>
+    <ScalarVariable name="method" valueReference="46" causality="parameter" variability="fixed" initial="exact" description="Control method: 1 two_smc (fixed gains, zero desired roll/pitch), 2 standard_bp (Eq 15 tuning, zero desired roll/pitch), 3 improved_bp (the paper's method), 4 se3 (not part of the paper: the geometric SE(3) tracking controller of Lee, Leok and McClamroch 2010, gains from the nominal model, docs/equations.md section 8.8)"><Enumeration declaredType="Method" start="3"/></ScalarVariable>
     <ScalarVariable name="m" valueReference="47" causality="parameter" variability="tunable" initial="exact" description="Nominal mass used by the control law"><Real unit="kg" start="1.1" min="5e-324"/></ScalarVariable>
     <ScalarVariable name="l" valueReference="48" causality="parameter" variability="fixed" initial="exact" description="Nominal arm length"><Real unit="m" start="0.21" min="5e-324"/></ScalarVariable>
     <ScalarVariable name="Ix" valueReference="49" causality="parameter" variability="tunable" initial="exact" description="Nominal moment of inertia about x"><Real unit="kg.m2" start="1.22" min="5e-324"/></ScalarVariable>
@@ -215,6 +224,33 @@
     <ScalarVariable name="w3" valueReference="115" causality="output" variability="continuous" initial="calculated" description="Rotor 3 speed command sqrt(T3/k_thrust)"><Real unit="rad/s"/></ScalarVariable>
     <ScalarVariable name="w4" valueReference="116" causality="output" variability="continuous" initial="calculated" description="Rotor 4 speed command sqrt(T4/k_thrust)"><Real unit="rad/s"/></ScalarVariable>
     <ScalarVariable name="mixer_saturated" valueReference="117" causality="output" variability="continuous" initial="calculated" description="1 when the rotors could not give the demanded thrust and torques this sample (yaw given up first, then roll/pitch scaled), else 0"><Real unit="1"/></ScalarVariable>
+    <!-- issue 15: the controller options beyond the paper (docs/equations.md section 8), all fixed; with the defaults (profile = paper) every option is off and the controller is the paper's bit for bit -->
+    <ScalarVariable name="profile" valueReference="118" causality="parameter" variability="fixed" initial="exact" description="Defaults of the controller options and gains: 1 paper (the default: the paper law, Table 2 gains, every option off), 2 deployable (every option on, gains and limits of docs/equations.md section 8.10 scaled by the nominal mass and inertia); any parameter of the controller the host sets (since instantiation or reset) keeps its own value under either profile"><Enumeration declaredType="Profile" start="1"/></ScalarVariable>
+    <ScalarVariable name="thrust_min" valueReference="119" causality="parameter" variability="fixed" initial="exact" description="Lower limit on the thrust U1 (docs/equations.md section 8.5); 0 = no lower limit (to limit at 0 itself set a tiny value such as 1e-9). Under profile = deployable, unless the host sets it: 0.2 m g"><Real unit="N" start="0" min="0"/></ScalarVariable>
+    <ScalarVariable name="thrust_max" valueReference="120" causality="parameter" variability="fixed" initial="exact" description="Upper limit on the thrust U1 (section 8.5); 0 = no limit. Under profile = deployable, unless the host sets it: 1.8 m g"><Real unit="N" start="0" min="0"/></ScalarVariable>
+    <ScalarVariable name="tilt_max" valueReference="121" causality="parameter" variability="fixed" initial="exact" description="Limit on the commanded roll and pitch, each (section 8.5); 0 = no limit. Under profile = deployable, unless the host sets it: 0.5 rad"><Real unit="rad" start="0" min="0" max="1.5707963267948966"/></ScalarVariable>
+    <ScalarVariable name="torque_max_x" valueReference="122" causality="parameter" variability="fixed" initial="exact" description="Limit on |l U2| (section 8.5); 0 = no limit. Under profile = deployable, unless the host sets it: 20 rad/s2 times Ix"><Real unit="N.m" start="0" min="0"/></ScalarVariable>
+    <ScalarVariable name="torque_max_y" valueReference="123" causality="parameter" variability="fixed" initial="exact" description="Limit on |l U3| (section 8.5); 0 = no limit. Under profile = deployable, unless the host sets it: 20 rad/s2 times Iy"><Real unit="N.m" start="0" min="0"/></ScalarVariable>
+    <ScalarVariable name="torque_max_z" valueReference="124" causality="parameter" variability="fixed" initial="exact" description="Limit on |d U4| (section 8.5); 0 = no limit. Under profile = deployable, unless the host sets it: 3 rad/s2 times Iz"><Real unit="N.m" start="0" min="0"/></ScalarVariable>
+    <ScalarVariable name="anti_windup" valueReference="125" causality="parameter" variability="fixed" initial="exact" description="Freeze the tuning and the integrators of a channel while its output is limited (section 8.6). Under profile = deployable, unless the host sets it: true"><Boolean start="false"/></ScalarVariable>
+    <ScalarVariable name="k_iz" valueReference="126" causality="parameter" variability="fixed" initial="exact" description="Integral gain on the altitude error, s_z = c_z e_z + e_z_dot + k_iz int(e_z) (section 8.4); 0 = off. Under profile = deployable, unless the host sets it: 4"><Real unit="1/s2" start="0" min="0"/></ScalarVariable>
+    <ScalarVariable name="k_ixy" valueReference="127" causality="parameter" variability="fixed" initial="exact" description="Integral gain on the x/y errors, position terms on e + k_ixy int(e) (section 8.4); 0 = off. Under profile = deployable, unless the host sets it: 1"><Real unit="1/s" start="0" min="0"/></ScalarVariable>
+    <ScalarVariable name="per_second_tuning" valueReference="128" causality="parameter" variability="fixed" initial="exact" description="Take the tuning learning rates and momentum per second (alpha_z0_per_s .. momentum_tau) at the sample period T instead of alpha_z0, alpha_psi0, k_inc, k_dec, eta per sample (section 8.7). Under profile = deployable, unless the host sets it: true"><Boolean start="false"/></ScalarVariable>
+    <ScalarVariable name="alpha_z0_per_s" valueReference="129" causality="parameter" variability="fixed" initial="exact" description="Base learning rate of the z channel per second, alpha_z0 = alpha_z0_per_s T with per_second_tuning (section 8.7; default the paper's 0.01 at 1 ms)"><Real unit="1/s" start="10" min="0"/></ScalarVariable>
+    <ScalarVariable name="alpha_psi0_per_s" valueReference="130" causality="parameter" variability="fixed" initial="exact" description="Base learning rate of the yaw channel per second, alpha_psi0 = alpha_psi0_per_s T with per_second_tuning (section 8.7; default the paper's 0.1 at 1 ms)"><Real unit="1/s" start="100" min="0"/></ScalarVariable>
+    <ScalarVariable name="inc_per_s" valueReference="131" causality="parameter" variability="fixed" initial="exact" description="Learning-rate increase per second, k_inc = exp(inc_per_s T) with per_second_tuning (section 8.7; default ln(1.1)/1 ms)"><Real unit="1/s" start="95.31017980432493" min="0"/></ScalarVariable>
+    <ScalarVariable name="dec_per_s" valueReference="132" causality="parameter" variability="fixed" initial="exact" description="Learning-rate decrease per second, k_dec = exp(dec_per_s T) with per_second_tuning (section 8.7; default ln(0.9)/1 ms)"><Real unit="1/s" start="-105.36051565782628" max="0"/></ScalarVariable>
+    <ScalarVariable name="momentum_tau" valueReference="133" causality="parameter" variability="fixed" initial="exact" description="Momentum time constant, eta = exp(-T/momentum_tau) with per_second_tuning (section 8.7; 0 = no momentum; default 1 ms/ln 2, the paper's eta = 0.5 at 1 ms)"><Real unit="s" start="0.0014426950408889636" min="0"/></ScalarVariable>
+    <ScalarVariable name="any_heading" valueReference="134" causality="parameter" variability="fixed" initial="exact" description="The x/y channels in the yaw frame, valid at every heading (section 8.3). Under profile = deployable, unless the host sets it: true"><Boolean start="false"/></ScalarVariable>
+    <ScalarVariable name="wrap_yaw_error" valueReference="135" causality="parameter" variability="fixed" initial="exact" description="Take the yaw error on the circle, in (-pi, pi] (section 8.2). Under profile = deployable, unless the host sets it: true"><Boolean start="false"/></ScalarVariable>
+    <ScalarVariable name="rate_filter_tau" valueReference="136" causality="parameter" variability="fixed" initial="exact" description="Time constant of a first-order low-pass on the measured angular rates (section 8.1); 0 = off. Under profile = deployable, unless the host sets it: 0.005 s"><Real unit="s" start="0" min="0"/></ScalarVariable>
+    <!-- issue 15: health of the controller (Reals, 0/1 and fractions), saved with the FMU state -->
+    <ScalarVariable name="thrust_limited" valueReference="137" causality="output" variability="discrete" initial="calculated" description="1 when the thrust U1 of this sample was limited (thrust_min, thrust_max), else 0 (docs/equations.md section 8.9)"><Real unit="1"/></ScalarVariable>
+    <ScalarVariable name="tilt_limited" valueReference="138" causality="output" variability="discrete" initial="calculated" description="1 when a commanded roll or pitch of this sample was limited (tilt_max), else 0"><Real unit="1"/></ScalarVariable>
+    <ScalarVariable name="tuning_frozen" valueReference="139" causality="output" variability="discrete" initial="calculated" description="1 when the anti-windup froze a tuning channel at this sample, else 0"><Real unit="1"/></ScalarVariable>
+    <ScalarVariable name="thrust_limited_fraction" valueReference="140" causality="output" variability="discrete" initial="calculated" description="Fraction of the samples k = 0..K (this one included) with thrust_limited = 1"><Real unit="1"/></ScalarVariable>
+    <ScalarVariable name="tilt_limited_fraction" valueReference="141" causality="output" variability="discrete" initial="calculated" description="Fraction of the samples k = 0..K (this one included) with tilt_limited = 1"><Real unit="1"/></ScalarVariable>
+    <ScalarVariable name="tuning_frozen_fraction" valueReference="142" causality="output" variability="discrete" initial="calculated" description="Fraction of the samples k = 0..K (this one included) with tuning_frozen = 1"><Real unit="1"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
@@ -247,6 +283,12 @@
       <Unknown name="w3" dependencies="@inputs"/>
       <Unknown name="w4" dependencies="@inputs"/>
       <Unknown name="mixer_saturated" dependencies="@inputs"/>
+      <Unknown name="thrust_limited" dependencies="@inputs"/>
+      <Unknown name="tilt_limited" dependencies="@inputs"/>
+      <Unknown name="tuning_frozen" dependencies="@inputs"/>
+      <Unknown name="thrust_limited_fraction" dependencies=""/>
+      <Unknown name="tilt_limited_fraction" dependencies=""/>
+      <Unknown name="tuning_frozen_fraction" dependencies=""/>
     </Outputs>
   </ModelStructure>
 </fmiModelDescription>

@@ -40,11 +40,21 @@ fn init<M: Model>(inst: &mut Instance<M>) {
     assert_eq!(inst.exit_initialization_mode(), Status::Ok);
 }
 
+/// A host that wires the controller sets every measured input (else the first output warns
+/// that they were never set: docs/equations.md §8.9).
+fn set_measured_inputs(inst: &mut Instance<SmcBpControllerFmu>) {
+    type C = SmcBpControllerFmu;
+    let names = ["x", "y", "z", "phi", "theta", "psi", "x_dot", "y_dot", "z_dot", "phi_dot", "theta_dot", "psi_dot"];
+    let vrs: Vec<u32> = names.iter().map(|n| vr::<C>(n)).collect();
+    assert_eq!(inst.set_real(&vrs, &[0.0; 12]), Status::Ok);
+}
+
 #[test]
 fn controller_step_refused_after_tuning_leaves_the_state_as_before() {
     type C = SmcBpControllerFmu;
     let mut inst = instance::<C>();
     init(&mut inst);
+    set_measured_inputs(&mut inst);
     let (z_d, phi, u1) = (vr::<C>("z_d"), vr::<C>("phi"), vr::<C>("U1"));
     let mut u = [0.0];
     // A climb demand the gains tune on for 2 s (the plant is not in the loop: z stays 0).
@@ -56,6 +66,7 @@ fn controller_step_refused_after_tuning_leaves_the_state_as_before() {
     let fresh = {
         let mut f = instance::<C>();
         init(&mut f);
+        set_measured_inputs(&mut f);
         state_bytes(&f)
     };
     // A measured tilt of 90 degrees: the control law, so the step, is refused.
@@ -182,6 +193,7 @@ fn repeated_get_real_still_recomputes_calculated_outputs_and_refuses_bad_referen
     type C = SmcBpControllerFmu;
     let mut inst = instance::<C>();
     init(&mut inst);
+    set_measured_inputs(&mut inst);
     let (z_d, u1, u4) = (vr::<C>("z_d"), vr::<C>("U1"), vr::<C>("U4"));
     let mut seen = Vec::new();
     for k in 0..4 {

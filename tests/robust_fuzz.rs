@@ -136,7 +136,7 @@ fn exercise_accepted(kind: &'static FmuKind, state: fmi2FMUstate) -> Result<(), 
             return Ok(());
         }
         let (s, v) = f.get_real(&reals);
-        let logs = f.take_logs();
+        let (s, logs) = warnings_as_ok(s, f.take_logs());
         match s {
             OK if v.iter().all(|x| x.is_finite()) && logs.is_empty() => Ok(()),
             ERROR if logs.len() == 1 => Ok(()),
@@ -147,7 +147,7 @@ fn exercise_accepted(kind: &'static FmuKind, state: fmi2FMUstate) -> Result<(), 
     if state == FmiState::StepComplete && !step_would_hang(kind, &a) {
         let t = a.time();
         let s = a.do_step(t, H);
-        let logs = a.take_logs();
+        let (s, logs) = warnings_as_ok(s, a.take_logs());
         if !(s == OK && logs.is_empty() || s == ERROR && logs.len() == 1) {
             return Err(fail(format!("step of a restored state: {s} {logs:?}")));
         }

@@ -190,7 +190,7 @@ fn extreme_finite_values_are_refused_or_give_finite_results() {
                 for k in 0..20 {
                     let s = fmu.do_step(t, H);
                     tally.calls += 1;
-                    let logs = fmu.take_logs();
+                    let (s, logs) = warnings_as_ok(s, fmu.take_logs());
                     if s != OK {
                         assert!(
                             s == ERROR && logs.len() == 1 && logs[0].message.starts_with("fmi2DoStep: step from t = "),
@@ -399,6 +399,7 @@ fn a_step_ending_at_infinite_time_is_refused() {
         let fmu = new_fmu(k);
         try_init(&fmu).unwrap();
         fmu.step_ok(0.0, 1e308);
+        fmu.take_logs();
         assert_eq!(fmu.time(), 1e308);
         let before = fmu.snapshot();
         let s = fmu.do_step(1e308, 1e308);

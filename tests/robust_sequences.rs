@@ -603,7 +603,7 @@ fn run_sequence(kind: &'static FmuKind, ops: &[Op], stats: &mut Stats) -> Result
             }
         }
         stats.calls += 1;
-        let logs = fmu.take_logs();
+        let (status, logs) = warnings_as_ok(status, fmu.take_logs());
         let outcome: &str;
         if !is_allowed {
             stats.not_allowed += 1;
@@ -709,13 +709,14 @@ fn run_sequence(kind: &'static FmuKind, ops: &[Op], stats: &mut Stats) -> Result
     }
     for k in 0..10 {
         for f in [&fmu, &fresh] {
-            if f.do_step(k as f64 * H, H) != OK {
+            if warnings_as_ok(f.do_step(k as f64 * H, H), vec![]).0 != OK {
                 return Err(fail(format!("{}: step {k} after reset: {:?}", kind.model_name, f.logs())));
             }
         }
         let (a, b) = (fmu.get_real(&reals), fresh.get_real(&reals));
         let (ai, bi) = (fmu.get_integer(&ints), fresh.get_integer(&ints));
-        if a.0 != OK || b.0 != OK || a.1.iter().map(|x| x.to_bits()).ne(b.1.iter().map(|x| x.to_bits())) || ai != bi {
+        let ok = |s| warnings_as_ok(s, vec![]).0 == OK;
+        if !ok(a.0) || !ok(b.0) || a.1.iter().map(|x| x.to_bits()).ne(b.1.iter().map(|x| x.to_bits())) || ai != bi {
             return Err(fail(format!("{}: step {k} after reset differs from a fresh instance", kind.model_name)));
         }
     }

@@ -855,6 +855,7 @@ fn instantiate_every_model_and_many_at_once() {
             try_init(m).unwrap();
             if i % 2 == 0 {
                 m.step_ok(0.0, H);
+                m.take_logs();
             }
             // A rejected call logs to this instance only, under its own name.
             assert_eq!(m.do_step(-1.0, H), ERROR);

@@ -155,7 +155,8 @@ fn concurrent_instantiate_step_save_restore_free() {
                         f.restore(&b);
                         assert_eq!(f.time(), H);
                         assert!(f.snapshot() == b);
-                        assert!(f.logs().is_empty());
+                        // Nothing but SmcBpController's one-time warning that its inputs were never set.
+                        assert!(warnings_as_ok(OK, f.logs()).1.is_empty());
                         f.free();
                     }
                 }

@@ -13,11 +13,12 @@
 //! period. The plant options and the `vehicle` preset rule: docs/plant-options.md §13.
 #![forbid(unsafe_code)]
 
+use super::control_options::{self, OptionParams, Profile};
 use super::TuningVrs;
 use crate::generated::quadrotor_closed_loop::{vr, Vars};
 use fmi2_slave::model::{Model, ParamError};
 use quadrotor::control::mixer::{Mixer, MixerParams, Rotor};
-use quadrotor::control::{ControlOutput, ControllerConfig, Method, NominalParams, SmcParams, TuningParams};
+use quadrotor::control::{ControlOutput, ControllerConfig, NominalParams, RateTuning, SmcParams, TuningParams};
 use quadrotor::dynamics::drag::DragParams;
 use quadrotor::dynamics::plant::{Actuation, Dynamics, PlantOptions};
 use quadrotor::dynamics::rotors::RotorParams;
@@ -46,11 +47,14 @@ pub struct Metrics {
     pub min_z: f64,
     /// Number of samples at which the mixer saturated
     pub n_saturated: f64,
+    /// Numbers of samples with U1 limited, a tilt limited, a tuning channel frozen
+    /// (docs/equations.md §8.9)
+    pub n_health: [f64; 3],
 }
 
 impl Metrics {
     /// Number of f64 values of [`Metrics::save`].
-    const N_F64: usize = 16;
+    const N_F64: usize = 19;
 
     /// The metrics with sample `s` (number `s.k`, true state, reference, output) added.
     #[inline]
@@ -71,6 +75,11 @@ impl Metrics {
         }
         m.u_prev = *u;
         m.n_saturated += f64::from(u8::from(s.rotors_saturated));
+        for (n, flag) in
+            m.n_health.iter_mut().zip([s.output.thrust_limited, s.output.tilt_limited, s.output.tuning_frozen])
+        {
+            *n += f64::from(u8::from(flag));
+        }
         m
     }
 
@@ -81,16 +90,19 @@ impl Metrics {
         out.extend_from_slice(&self.max_abs_e);
         out.push(self.min_z);
         out.push(self.n_saturated);
+        out.extend_from_slice(&self.n_health);
     }
 
     fn load(m: &[f64]) -> Result<Metrics, String> {
         if m[..7].iter().chain(&m[11..14]).any(|v| *v < 0.0) {
             return Err("negative ISE, total variation or largest error".into());
         }
-        let n = m[15];
-        if !(n >= 0.0 && n.fract() == 0.0) {
-            return Err(format!("saturated sample count {n} is not a whole number >= 0"));
+        for n in [m[15], m[16], m[17], m[18]] {
+            if !(n >= 0.0 && n.fract() == 0.0) {
+                return Err(format!("sample count {n} (saturated, limited or frozen) is not a whole number >= 0"));
+            }
         }
+        let n = m[15];
         Ok(Metrics {
             ise: [m[0], m[1], m[2]],
             tv: [m[3], m[4], m[5], m[6]],
@@ -98,6 +110,7 @@ impl Metrics {
             max_abs_e: [m[11], m[12], m[13]],
             min_z: m[14],
             n_saturated: n,
+            n_health: [m[16], m[17], m[18]],
         })
     }
 }
@@ -120,13 +133,36 @@ pub fn preset(v: &Vars) -> Preset {
     Preset::from_i32(v.vehicle).unwrap_or(Preset::PaperTable1)
 }
 
+/// The option parameters' values (docs/equations.md §8; names as in SmcBpController).
+pub fn option_params(v: &Vars) -> OptionParams {
+    OptionParams {
+        thrust_min: v.thrust_min,
+        thrust_max: v.thrust_max,
+        tilt_max: v.tilt_max,
+        torque_max: [v.torque_max_x, v.torque_max_y, v.torque_max_z],
+        anti_windup: v.anti_windup,
+        k_iz: v.k_iz,
+        k_ixy: v.k_ixy,
+        per_second_tuning: v.per_second_tuning,
+        rate_tuning: RateTuning {
+            alpha_z0_per_s: v.alpha_z0_per_s,
+            alpha_psi0_per_s: v.alpha_psi0_per_s,
+            inc_per_s: v.inc_per_s,
+            dec_per_s: v.dec_per_s,
+            momentum_tau_s: v.momentum_tau,
+        },
+        any_heading: v.any_heading,
+        wrap_yaw_error: v.wrap_yaw_error,
+        rate_filter_tau: v.rate_filter_tau,
+    }
+}
+
 /// The controller configuration described by the parameter values (names as in
 /// SmcBpController; the nominal model with the `ctrl_` prefix, or a preset's, see
-/// [`nominal`]).
+/// [`nominal`]) under `profile` (docs/equations.md §8.10), at T = `control_period`.
 pub fn controller_config(v: &Vars) -> ControllerConfig {
-    ControllerConfig {
-        // Within the enumeration's items (checked when set).
-        method: Method::from_i32(v.method).unwrap_or_default(),
+    let given = ControllerConfig {
+        method: control_options::method(v.method),
         nominal: nominal(v),
         smc: SmcParams {
             beta_z: v.beta_z,
@@ -159,9 +195,9 @@ pub fn controller_config(v: &Vars) -> ControllerConfig {
             eps_max: v.eps_max,
         },
         thrust_floor: v.thrust_floor,
-        // The options beyond the paper are not wired into this FMU yet: the paper law.
-        options: quadrotor::control::ControlOptions::default(),
-    }
+        options: option_params(v).options(v.control_period),
+    };
+    control_options::resolve(v, given, Profile::from_i32(v.profile))
 }
 
 /// The controller's nominal model: `ctrl_m ctrl_l ctrl_Ix ctrl_Iy ctrl_Iz ctrl_g ctrl_d`, or
@@ -440,6 +476,7 @@ impl Model for ClosedLoop {
     fn configure(v: &Vars) -> Result<Self, ParamError> {
         let controller = controller_config(v);
         super::check_tuning(&controller, &TUNING)?;
+        control_options::check(&controller, [vr::thrust_min, vr::thrust_max])?;
         let trajectory = super::trajectory_of(&waypoints(v), v.n_waypoints, vr::n_waypoints, &WAYPOINT_T)?;
         let plant = plant_options(v);
         check_options(v, &plant)?;
@@ -495,6 +532,11 @@ impl Model for ClosedLoop {
         let n = s.k.saturating_add(1) as f64;
         v.n_samples = n;
         v.sat_fraction = m.n_saturated / n;
+        let o = &s.output;
+        let f = |b: bool| f64::from(u8::from(b));
+        [v.thrust_limited, v.tilt_limited, v.tuning_frozen] =
+            [f(o.thrust_limited), f(o.tilt_limited), f(o.tuning_frozen)];
+        [v.thrust_limited_fraction, v.tilt_limited_fraction, v.tuning_frozen_fraction] = m.n_health.map(|c| c / n);
         Ok(())
     }
 
@@ -552,10 +594,11 @@ impl Model for ClosedLoop {
         let metrics = Metrics::load(m)?;
         let mut flight = self.flight.clone();
         flight.load(f)?;
-        if metrics.n_saturated > flight.k() as f64 {
+        if metrics.n_saturated.max(metrics.n_health.iter().fold(0.0, |a: f64, b| a.max(*b))) > flight.k() as f64 {
             return Err(format!(
-                "saturated sample count {} exceeds the {} samples stepped",
+                "a sample count (saturated {}, limited or frozen {:?}) exceeds the {} samples stepped",
                 metrics.n_saturated,
+                metrics.n_health,
                 flight.k()
             ));
         }
@@ -632,7 +675,7 @@ mod tests {
     fn the_defaults_are_the_paper_options() {
         let v = Vars::default();
         assert_eq!(plant_options(&v), PlantOptions::paper());
-        assert_eq!(controller_config(&v), ControllerConfig::paper(Method::ImprovedBp));
+        assert_eq!(controller_config(&v), ControllerConfig::paper(quadrotor::control::Method::ImprovedBp));
     }
 
     /// A preset sets the true airframe and the controller's nominal model; g stays the

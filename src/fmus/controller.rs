@@ -7,6 +7,7 @@
 //! computes them before the step when they are not current).
 #![forbid(unsafe_code)]
 
+use super::control_options::{self, OptionParams, Profile};
 use super::TuningVrs;
 use crate::generated::smc_bp_controller::{vr, Vars};
 use fmi2_slave::model::{Model, ParamError};
@@ -14,8 +15,8 @@ use quadrotor::control::boundary::Boundary;
 use quadrotor::control::frames::{Frame, RateInput};
 use quadrotor::control::mixer::Rotor;
 use quadrotor::control::{
-    ControlOutput, Controller, ControllerConfig, Gains, Method, NominalParams, SmcParams, TuningInput, TuningParams,
-    TuningSample,
+    ControlOutput, Controller, ControllerConfig, Gains, NominalParams, RateTuning, SmcParams, TuningInput,
+    TuningParams, TuningSample,
 };
 use quadrotor::dynamics::State;
 use quadrotor::trajectory::Reference;
@@ -25,7 +26,37 @@ pub struct SmcBpControllerFmu {
     pub controller: Controller,
     /// Frame, rate convention and rotor mixer at the boundary to the plant (docs/own-plant.md).
     pub boundary: Boundary,
+    /// The sample period T: the communication step of the first step (None before it; the
+    /// controller then holds the paper's 1 ms, which no output depends on before a step).
+    period: Option<f64>,
+    /// Health over the samples stepped so far.
+    health: Health,
 }
+
+/// Counts of the samples stepped (k = 0..K−1) and of those with each health flag.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Health {
+    n: f64,
+    thrust_limited: f64,
+    tilt_limited: f64,
+    tuning_frozen: f64,
+}
+
+impl Health {
+    /// With the flags of one more sample.
+    fn with(self, o: &ControlOutput) -> Health {
+        let f = |b: bool| f64::from(u8::from(b));
+        Health {
+            n: self.n + 1.0,
+            thrust_limited: self.thrust_limited + f(o.thrust_limited),
+            tilt_limited: self.tilt_limited + f(o.tilt_limited),
+            tuning_frozen: self.tuning_frozen + f(o.tuning_frozen),
+        }
+    }
+}
+
+/// Relative tolerance on "the communication step is still T".
+pub const PERIOD_TOLERANCE: f64 = 1e-9;
 
 /// The boundary described by the parameter values: frame, rate input, rotor geometry and
 /// limits; a geometry that cannot give thrust and three torques independently is refused.
@@ -78,11 +109,35 @@ pub fn boundary(v: &Vars) -> Result<Boundary, ParamError> {
         .map_err(|e| ParamError::new(&rotor_vrs, e.to_string()))
 }
 
-/// The controller configuration described by the parameter values.
+/// The option parameters' values (docs/equations.md §8).
+pub fn option_params(v: &Vars) -> OptionParams {
+    OptionParams {
+        thrust_min: v.thrust_min,
+        thrust_max: v.thrust_max,
+        tilt_max: v.tilt_max,
+        torque_max: [v.torque_max_x, v.torque_max_y, v.torque_max_z],
+        anti_windup: v.anti_windup,
+        k_iz: v.k_iz,
+        k_ixy: v.k_ixy,
+        per_second_tuning: v.per_second_tuning,
+        rate_tuning: RateTuning {
+            alpha_z0_per_s: v.alpha_z0_per_s,
+            alpha_psi0_per_s: v.alpha_psi0_per_s,
+            inc_per_s: v.inc_per_s,
+            dec_per_s: v.dec_per_s,
+            momentum_tau_s: v.momentum_tau,
+        },
+        any_heading: v.any_heading,
+        wrap_yaw_error: v.wrap_yaw_error,
+        rate_filter_tau: v.rate_filter_tau,
+    }
+}
+
+/// The controller configuration described by the parameter values under `profile`
+/// (docs/equations.md §8.10), at the paper's sample period (the first step sets T).
 pub fn config(v: &Vars) -> ControllerConfig {
-    ControllerConfig {
-        // Within the enumeration's items (checked when set).
-        method: Method::from_i32(v.method).unwrap_or_default(),
+    let given = ControllerConfig {
+        method: control_options::method(v.method),
         nominal: NominalParams { m_kg: v.m, l_m: v.l, ix: v.Ix, iy: v.Iy, iz: v.Iz, g: v.g, d: v.d },
         smc: SmcParams {
             beta_z: v.beta_z,
@@ -115,9 +170,16 @@ pub fn config(v: &Vars) -> ControllerConfig {
             eps_max: v.eps_max,
         },
         thrust_floor: v.thrust_floor,
-        // The options beyond the paper are not wired into this FMU yet: the paper law.
-        options: quadrotor::control::ControlOptions::default(),
-    }
+        options: option_params(v).options(quadrotor::control::config::PAPER_SAMPLE_PERIOD_S),
+    };
+    control_options::resolve(v, given, Profile::from_i32(v.profile))
+}
+
+/// `c` at the sample period `t_s`.
+fn at_period(c: &ControllerConfig, t_s: f64) -> ControllerConfig {
+    let mut c = *c;
+    c.options.sample_period_s = t_s;
+    c
 }
 
 /// The value references of the parameters the tuning rules relate.
@@ -185,10 +247,20 @@ fn tuning_input(v: &Vars) -> TuningInput {
         gains: Gains { c_z: v.c_z, eps_z: v.eps_z, c_psi: v.c_psi, eps_psi: v.eps_psi },
         alpha_z: v.alpha_z,
         alpha_psi: v.alpha_psi,
-        // The options are off in this FMU (paper law): no integrator or filter state.
+        // With the options off (the only case this is used for) no integrator or filter state.
         options: Default::default(),
     }
 }
+
+/// The measured inputs the controller reads (the rates by `rate_input`).
+fn measured_inputs(v: &Vars) -> [u32; 12] {
+    let rates = if v.rate_input == 2 { [vr::p, vr::q, vr::r] } else { [vr::phi_dot, vr::theta_dot, vr::psi_dot] };
+    [vr::x, vr::y, vr::z, vr::phi, vr::theta, vr::psi, vr::x_dot, vr::y_dot, vr::z_dot, rates[0], rates[1], rates[2]]
+}
+
+/// The warnings of [`SmcBpControllerFmu::warning`], by number.
+const WARN_ANGLE: u32 = 0;
+const WARN_INPUTS: u32 = 1;
 
 impl Model for SmcBpControllerFmu {
     type Vars = Vars;
@@ -196,7 +268,13 @@ impl Model for SmcBpControllerFmu {
     fn configure(v: &Vars) -> Result<Self, ParamError> {
         let config = config(v);
         super::check_tuning(&config, &TUNING)?;
-        Ok(SmcBpControllerFmu { controller: Controller::new(config), boundary: boundary(v)? })
+        control_options::check(&config, [vr::thrust_min, vr::thrust_max])?;
+        Ok(SmcBpControllerFmu {
+            controller: Controller::new(config),
+            boundary: boundary(v)?,
+            period: None,
+            health: Health::default(),
+        })
     }
 
     /// A tunable parameter set between steps (the nominal m, Ix, Iy, Iz, the Table 2 gains,
@@ -205,7 +283,13 @@ impl Model for SmcBpControllerFmu {
     /// ([`Controller::retuned`]). The next outputs are computed with the new values.
     fn reconfigure(&self, v: &Vars) -> Result<Self, ParamError> {
         let fresh = Self::configure(v)?;
-        Ok(SmcBpControllerFmu { controller: self.controller.retuned(*fresh.controller.config()), ..fresh })
+        let config = at_period(fresh.controller.config(), self.controller.config().options.sample_period_s);
+        Ok(SmcBpControllerFmu {
+            controller: self.controller.retuned(config),
+            period: self.period,
+            health: self.health,
+            ..fresh
+        })
     }
 
     /// U_k and the diagnostics for the current inputs (docs/equations.md §4).
@@ -217,6 +301,12 @@ impl Model for SmcBpControllerFmu {
         let o = self.controller.output(&b.reference(&reference(v)), &x).map_err(|e| e.to_string())?;
         set_outputs(v, &o);
         (v.phi_d, v.theta_d) = b.desired_angles_out(o.phi_d, o.theta_d);
+        let h = self.health.with(&o);
+        let f = |b: bool| f64::from(u8::from(b));
+        [v.thrust_limited, v.tilt_limited, v.tuning_frozen] =
+            [f(o.thrust_limited), f(o.tilt_limited), f(o.tuning_frozen)];
+        [v.thrust_limited_fraction, v.tilt_limited_fraction, v.tuning_frozen_fraction] =
+            [h.thrust_limited / h.n, h.tilt_limited / h.n, h.tuning_frozen / h.n];
         Ok(())
     }
 
@@ -233,22 +323,113 @@ impl Model for SmcBpControllerFmu {
         v.mixer_saturated = if phys.mixer_saturated { 1.0 } else { 0.0 };
     }
 
-    /// The tuning step on the sample at the step's start (docs/equations.md §5): G_k -> G_k+1.
-    fn do_step(&mut self, v: &mut Vars, _t_s: f64, _h_s: f64) -> Result<(), String> {
-        self.controller.tune_on(&tuning_input(v)).map_err(|e| e.to_string())
+    /// The tuning step on the sample at the step's start (docs/equations.md §5): G_k -> G_k+1,
+    /// and the options' integrators and filter (§8). The first step's h is the sample period
+    /// T; with an option that uses T (per-second tuning, integral action, the rate filter) a
+    /// later step of another size is refused (docs/equations.md §8.10).
+    fn do_step(&mut self, v: &mut Vars, _t_s: f64, h_s: f64) -> Result<(), String> {
+        let first = self.period.is_none();
+        match self.period {
+            None => {
+                // No tuning step yet: the controller at T = h from its start.
+                self.controller = Controller::new(at_period(self.controller.config(), h_s));
+                self.period = Some(h_s);
+            }
+            Some(t)
+                if (h_s - t).abs() > PERIOD_TOLERANCE * t
+                    && control_options::uses_sample_period(&self.controller.config().options) =>
+            {
+                return Err(format!(
+                    "the communication step h = {h_s} s differs from the sample period T = {t} s the first step set: \
+                     per_second_tuning, k_iz, k_ixy and rate_filter_tau need a constant step (docs/equations.md section 8.10)"
+                ));
+            }
+            Some(_) => {}
+        }
+        if !first && self.controller.config().options.is_paper() {
+            // The paper law: the sample the outputs hold is all the tuning needs.
+            self.controller.tune_on(&tuning_input(v)).map_err(|e| e.to_string())?;
+            self.health.n += 1.0;
+            return Ok(());
+        }
+        let b = &self.boundary;
+        let x = b.measured(&state(v), [v.p, v.q, v.r]);
+        let o = self.controller.output(&b.reference(&reference(v)), &x).map_err(|e| e.to_string())?;
+        self.controller.tune(&o).map_err(|e| e.to_string())?;
+        self.health = self.health.with(&o);
+        Ok(())
     }
 
-    const N_INTERNAL: usize = Controller::N_STATE_F64;
+    /// The controller's state, then T (0 before the first step) and the health counts.
+    const N_INTERNAL: usize = Controller::N_STATE_F64 + 5;
 
     fn save(&self, out: &mut Vec<f64>) {
         let mut buf = [0.0; Controller::N_STATE_F64];
         // The buffer has exactly N_STATE_F64 slots, so this cannot fail.
         let _ = self.controller.to_f64s(&mut buf);
         out.extend_from_slice(&buf);
+        let h = &self.health;
+        out.extend_from_slice(&[self.period.unwrap_or(0.0), h.n, h.thrust_limited, h.tilt_limited, h.tuning_frozen]);
     }
 
     fn load(&mut self, values: &[f64]) -> Result<(), String> {
-        self.controller.set_from_f64s(values).map_err(|e| e.to_string())
+        if values.len() != Self::N_INTERNAL {
+            return Err(format!("{} internal values, expected {}", values.len(), Self::N_INTERNAL));
+        }
+        let (c, rest) = values.split_at(Controller::N_STATE_F64);
+        let [t, n, thrust_limited, tilt_limited, tuning_frozen] = [rest[0], rest[1], rest[2], rest[3], rest[4]];
+        if t < 0.0 {
+            return Err(format!("sample period {t} s is negative"));
+        }
+        for count in [n, thrust_limited, tilt_limited, tuning_frozen] {
+            if !(count >= 0.0 && count.fract() == 0.0 && count <= n) {
+                return Err(format!("health count {count} is not a whole number in [0, {n}]"));
+            }
+        }
+        let mut controller = Controller::new(at_period(self.controller.config(), if t > 0.0 { t } else { 1e-3 }));
+        controller.set_from_f64s(c).map_err(|e| e.to_string())?;
+        self.controller = controller;
+        self.period = (t > 0.0).then_some(t);
+        self.health = Health { n, thrust_limited, tilt_limited, tuning_frozen };
+        Ok(())
+    }
+
+    /// Once each (docs/equations.md §8.9): a measured roll or pitch beyond ±π (no Euler angle
+    /// of the paper's convention is: degrees passed as radians?), and, from the first step on,
+    /// measured inputs the host never set (their start values 0 were used). Yaw is not
+    /// checked: a plant may integrate it past π. Outputs read before the first step (the gains,
+    /// say, before the inputs are wired) do not count.
+    fn warning(&self, v: &Vars, warned: u64) -> Option<(u32, String)> {
+        if warned & (1 << WARN_ANGLE) == 0 {
+            for (name, a) in [("phi", v.phi), ("theta", v.theta)] {
+                if a.abs() > std::f64::consts::PI {
+                    return Some((
+                        WARN_ANGLE,
+                        format!(
+                            "input {name} = {a} rad has a magnitude beyond pi: degrees passed as radians? \
+                             (the controller uses it as given; reported once)"
+                        ),
+                    ));
+                }
+            }
+        }
+        if warned & (1 << WARN_INPUTS) == 0 && self.period.is_some() {
+            let unset: Vec<&str> = measured_inputs(v)
+                .into_iter()
+                .filter(|&r| !v.set_by_host.contains(r))
+                .filter_map(|r| crate::generated::smc_bp_controller::VARIABLES.get(r as usize).map(|i| i.name))
+                .collect();
+            if !unset.is_empty() {
+                return Some((
+                    WARN_INPUTS,
+                    format!(
+                        "measured inputs never set before the first step: {} (their start values were used; reported once)",
+                        unset.join(", ")
+                    ),
+                ));
+            }
+        }
+        None
     }
 }
 

@@ -4,6 +4,8 @@
 //! which the runtime enforces; an adapter checks only the rules that relate several variables.
 #![forbid(unsafe_code)]
 
+pub mod control_options;
+
 use fmi2_slave::model::ParamError;
 use quadrotor::control::ControllerConfig;
 use quadrotor::trajectory::{Trajectory, TrajectoryError, Waypoint};

@@ -44,6 +44,14 @@ pub const OUTPUTS: [u32; 12] = [
 ];
 pub const INPUTS: [u32; 4] = [vr::U1, vr::U2, vr::U3, vr::U4];
 
+/// fmi2Warning is a success with a log line under logStatusWarning (SmcBpController's one-time
+/// warnings, docs/equations.md §8.9): `status` with fmi2Warning read as fmi2OK, and `logs`
+/// without the warning lines, for harnesses whose oracle knows fmi2OK and fmi2Error only.
+pub fn warnings_as_ok(status: i32, logs: Vec<LogEntry>) -> (i32, Vec<LogEntry>) {
+    let logs: Vec<LogEntry> = logs.into_iter().filter(|l| l.category != "logStatusWarning").collect();
+    (if status == WARNING { OK } else { status }, logs)
+}
+
 /// One logger call as the FMU made it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LogEntry {
@@ -306,10 +314,16 @@ impl Fmu {
     pub fn do_step(&self, t: f64, h: f64) -> i32 {
         f::fmi2DoStep(self.c, t, h, 1)
     }
-    /// A step that must succeed.
+    /// A step that must succeed: fmi2OK, or fmi2Warning with its log line (the step was
+    /// done; e.g. SmcBpController's one-time warning that its measured inputs were never set,
+    /// docs/equations.md §8.9).
     pub fn step_ok(&self, t: f64, h: f64) {
         let s = self.do_step(t, h);
-        assert_eq!(s, OK, "fmi2DoStep({t}, {h}): {:?}", self.logs());
+        assert!(
+            s == OK || s == WARNING && self.logs().iter().any(|l| l.status == WARNING),
+            "fmi2DoStep({t}, {h}) = {s}: {:?}",
+            self.logs()
+        );
     }
     pub fn real_status(&self, kind: i32) -> (i32, f64) {
         let mut v = f64::NAN;
