@@ -76,14 +76,20 @@ pub enum ParamValue {
 
 /// The QuadrotorClosedLoop parameter settings that make the FMU fly `cfg`: method, control
 /// period, the true vehicle (dynamics, actuation, airframe, rotors, drag, wind, sensors, floor,
-/// sub-step) and the controller's nominal model. The study changes nothing else, so anything
-/// else must be at the FMU's default (Table 2 gains, tuning, Table 3, start at rest): a
-/// config that departs there is refused rather than flown wrongly.
+/// sub-step), the controller's nominal model, and every gain and option of the controller
+/// (docs/equations.md §8), each set explicitly, so that `profile` (left at paper) plays no
+/// part. The study changes nothing else, so anything else must be at the FMU's default
+/// (Table 3, start at rest): a config that departs there, or that the parameters cannot
+/// express, is refused rather than flown wrongly.
 pub fn fmu_parameters(cfg: &FlightConfig) -> Result<Vec<(String, ParamValue)>, String> {
-    let d = ControllerConfig::paper(cfg.controller.method);
     let c = &cfg.controller;
-    if c.smc != d.smc || c.tuning != d.tuning || c.thrust_floor != d.thrust_floor {
-        return Err("the study's FMU runner sets only the method and nominal model of the controller".into());
+    let o = &c.options;
+    let uses_t = o.per_second_tuning || o.integral.k_iz != 0.0 || o.integral.k_ixy != 0.0 || o.rate_filter_tau_s > 0.0;
+    if uses_t && o.sample_period_s != cfg.period_s {
+        return Err(format!(
+            "the controller's sample period {} s is not the control period {} s (the FMU's T)",
+            c.options.sample_period_s, cfg.period_s
+        ));
     }
     if cfg.trajectory != Trajectory::table3() || cfg.x0 != State::zeros() {
         return Err("the study's FMU runner flies Table 3 from rest only".into());
@@ -112,6 +118,7 @@ pub fn fmu_parameters(cfg: &FlightConfig) -> Result<Vec<(String, ParamValue)>, S
     ] {
         real(n, x);
     }
+    controller_parameters(c, &mut real)?;
     let r = &p.airframe.rotors;
     let mut dirs = Vec::new();
     for (i, rot) in r.geometry.rotors.iter().enumerate() {
@@ -172,9 +179,85 @@ pub fn fmu_parameters(cfg: &FlightConfig) -> Result<Vec<(String, ParamValue)>, S
     let mut out: Vec<(String, ParamValue)> = vec![("vehicle".into(), ParamValue::Integer(1))];
     out.extend(ints.iter().filter(|(n, _)| *n != "vehicle").map(|(n, x)| (n.to_string(), ParamValue::Integer(*x))));
     out.push(("ground".into(), ParamValue::Boolean(p.ground)));
+    let o = &c.options;
+    for (n, b) in [
+        ("anti_windup", o.anti_windup),
+        ("per_second_tuning", o.per_second_tuning),
+        ("any_heading", o.any_heading),
+        ("wrap_yaw_error", o.wrap_yaw_error),
+    ] {
+        out.push((n.into(), ParamValue::Boolean(b)));
+    }
     out.extend(v);
     out.extend(dirs);
     Ok(out)
+}
+
+/// The Real parameters of the controller's gains, tuning and options (docs/equations.md §8;
+/// a limit of ±∞ is the parameter 0).
+fn controller_parameters(c: &ControllerConfig, real: &mut impl FnMut(&str, f64)) -> Result<(), String> {
+    let (s, t, o) = (&c.smc, &c.tuning, &c.options);
+    for (n, x) in [
+        ("beta_z", s.beta_z),
+        ("beta_psi", s.beta_psi),
+        ("beta_phi", s.beta_phi),
+        ("beta_theta", s.beta_theta),
+        ("eps_phi", s.eps_phi),
+        ("eps_theta", s.eps_theta),
+        ("c_z0", s.c_z0),
+        ("eps_z0", s.eps_z0),
+        ("c_psi0", s.c_psi0),
+        ("eps_psi0", s.eps_psi0),
+        ("c3", s.c3),
+        ("c4", s.c4),
+        ("c7", s.c7),
+        ("c8", s.c8),
+        ("k_pos", s.k_pos),
+        ("k_vel", s.k_vel),
+        ("alpha_z0", t.alpha_z0),
+        ("alpha_psi0", t.alpha_psi0),
+        ("k_inc", t.k_inc),
+        ("k_dec", t.k_dec),
+        ("alpha_max", t.alpha_max),
+        ("eta", t.eta),
+        ("c_min", t.c_min),
+        ("c_max", t.c_max),
+        ("eps_min", t.eps_min),
+        ("eps_max", t.eps_max),
+        ("thrust_floor", c.thrust_floor),
+        ("k_iz", o.integral.k_iz),
+        ("k_ixy", o.integral.k_ixy),
+        ("alpha_z0_per_s", o.rate_tuning.alpha_z0_per_s),
+        ("alpha_psi0_per_s", o.rate_tuning.alpha_psi0_per_s),
+        ("inc_per_s", o.rate_tuning.inc_per_s),
+        ("dec_per_s", o.rate_tuning.dec_per_s),
+        ("momentum_tau", o.rate_tuning.momentum_tau_s),
+        ("rate_filter_tau", o.rate_filter_tau_s),
+    ] {
+        real(n, x);
+    }
+    let l = &o.limits;
+    let thrust_min = match l.thrust_min_n {
+        x if x == f64::NEG_INFINITY => 0.0,
+        x if x > 0.0 && x.is_finite() => x,
+        x => return Err(format!("thrust_min_n = {x} N: the FMU takes a lower thrust limit > 0 or none")),
+    };
+    real("thrust_min", thrust_min);
+    let upper = [
+        ("thrust_max", l.thrust_max_n),
+        ("tilt_max", l.tilt_max_rad),
+        ("torque_max_x", l.torque_max_nm[0]),
+        ("torque_max_y", l.torque_max_nm[1]),
+        ("torque_max_z", l.torque_max_nm[2]),
+    ];
+    for (n, x) in upper {
+        match x {
+            x if x == f64::INFINITY => real(n, 0.0),
+            x if x > 0.0 && x.is_finite() => real(n, x),
+            x => return Err(format!("{n} = {x}: the FMU takes a limit > 0 or none")),
+        }
+    }
+    Ok(())
 }
 
 /// The QuadrotorClosedLoop FMU through the importer: one instance per run, parameters set by
@@ -299,9 +382,25 @@ mod tests {
         names.sort();
         names.dedup();
         assert_eq!(names.len(), n, "a name set twice");
-        assert_eq!(n, 1 + 7 + 1 + 2 + 14 + 12 + 5 + 15 + 2 + 8 + 4);
+        // ... plus the controller's 16 gains, 10 tuning values, thrust_floor, 14 Real and 4
+        // Boolean options.
+        assert_eq!(n, 1 + 7 + 1 + 2 + 14 + 12 + 5 + 15 + 2 + 8 + 4 + 16 + 10 + 1 + 14 + 4);
+        assert_eq!(get("thrust_max"), ParamValue::Real(0.0));
+        assert_eq!(get("anti_windup"), ParamValue::Boolean(false));
+        let mut dep = cfg.clone();
+        dep.controller = ControllerConfig::deployable(dep.controller.nominal, dep.period_s);
+        let q = fmu_parameters(&dep).unwrap();
+        let get = |n: &str| q.iter().find(|(m, _)| m == n).map(|(_, v)| v.clone()).unwrap();
+        assert_eq!(get("thrust_max"), ParamValue::Real(dep.controller.options.limits.thrust_max_n));
+        assert_eq!(get("k_iz"), ParamValue::Real(4.0));
+        assert_eq!(get("beta_z"), ParamValue::Real(5.0));
+        assert_eq!(get("any_heading"), ParamValue::Boolean(true));
         let mut bad = cfg.clone();
-        bad.controller.thrust_floor = 0.9;
+        bad.controller.options.limits.thrust_min_n = -1.0;
+        assert!(fmu_parameters(&bad).is_err());
+        let mut bad = cfg.clone();
+        bad.controller.options.sample_period_s = 1e-3;
+        bad.controller.options.per_second_tuning = true;
         assert!(fmu_parameters(&bad).is_err());
         let mut bad = cfg;
         bad.plant.sensors.seed = u64::MAX;
