@@ -615,7 +615,8 @@ of the quadrotor-fmu sources). At every internal sample t_k = t_0 + k&middot;con
 (t_0: the first communication point):</p>
 <pre>
 1. reference r_k = trajectory(t_k)                 (waypoints wp0..wp9, n_waypoints)
-2. U_k = controller output(r_k, measured X_k) with gains G_k (method, nominal ctrl_*, Table 2, tuning)
+2. U_k = controller output(r_k, measured X_k) with gains G_k (method, nominal ctrl_*, Table 2, tuning,
+   the options beyond the paper and profile of SmcBpController, T = control_period)
 3. actuation = rotors: w_k = mixer(U1, ctrl_l U2, ctrl_l U3, ctrl_d U4) within [w_min, w_max]
 4. metrics: ise_a += (a_d,k &minus; a_k)&sup2; &middot; control_period, max_abs_ea = max |a_d,k &minus; a_k|  (a = x, y, z);
    min_z = min z_k;  tv_Ui += |Ui_k &minus; Ui_(k&minus;1)|  (k &ge; 1);  sat_fraction = saturated samples / (K + 1)

@@ -462,6 +462,13 @@ Online tuning of (c_z, &epsilon;_z) and (c_&psi;, &epsilon;_&psi;), E = e&sup2;/
      &Delta;' = &eta; &Delta;_k &minus; &alpha;_k (1 &minus; &eta;) g;  &theta; &larr; &Pi;(&theta; + &Delta;');  &Delta;_(k+1) = applied step.
   &Pi; projects c to [c_min, c_max] and &epsilon; to [eps_min, eps_max].
 </pre>
+<p>Beyond the paper (docs/equations.md &sect;8; every option off by default, and then the above is
+exact): method 4 se3 (Lee, Leok and McClamroch 2010), limits on thrust, tilt and torques, anti-windup,
+integral action, per-second tuning (T = the first communication step; with such an option the step
+size must stay T), any heading, the yaw error on the circle, a rate filter; profile = deployable gives
+every controller parameter the host did not set the value of the deployable profile. Health outputs
+thrust_limited, tilt_limited, tuning_frozen and their fractions. fmi2Warning, once, for a measured
+roll or pitch beyond &pi; and for measured inputs never set by the first step.</p>
 <p>A measured tilt with cos&phi; cos&theta; &le; 10<sup>&minus;9</sup> (at or beyond &plusmn;90&deg;), or any
 non-finite result, is refused with fmi2Error and a message; no NaN or infinite output is ever produced.</p>
 "#;

@@ -412,6 +412,9 @@ fn exclusive(bound: f64, neighbour: f64) -> Option<f64> {
 /// state. The runtime does everything else: the FMI state machine, every per-variable check
 /// (type, causality, finiteness, the declared `min`/`max`), the clock, and FMU states.
 ///
+/// Two small extras: the runtime records which variables the host set ([`HostSet`], in every
+/// `Vars`), and a model may report a condition once with `fmi2Warning` ([`Model::warning`]).
+///
 /// The runtime also keeps each call atomic: it backs up the computed variables and the model
 /// before [`Model::compute_outputs`] and [`Model::do_step`], checks that every computed value
 /// is finite afterwards, and restores the backup when a call fails. A model just returns

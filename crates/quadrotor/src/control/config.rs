@@ -27,9 +27,8 @@ impl Method {
     /// Every method, in value order.
     pub const ALL: [Method; 4] = [Method::TwoSmc, Method::StandardBp, Method::ImprovedBp, Method::Se3];
 
-    /// From the FMI enumeration value 1, 2, 3: the items of the FMUs' `method` enumeration
-    /// today. Method 4 ([`Method::Se3`]) is not one of them yet (the FMU wiring comes later):
-    /// see [`Method::from_value`].
+    /// From the paper's method values 1, 2, 3. Method 4 ([`Method::Se3`]) is not the paper's:
+    /// see [`Method::from_value`], which the FMUs' `method` enumeration (items 1–4) uses.
     pub fn from_i32(v: i32) -> Option<Method> {
         match v {
             1 => Some(Method::TwoSmc),
