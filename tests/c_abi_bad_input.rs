@@ -261,12 +261,15 @@ fn non_positive_parameters_are_rejected() {
     assert_eq!(fmu.get_real(&[vr::m, vr::Ix, vr::max_step]).1, vec![2.0, 0.5, 1e-4]);
 }
 
+/// A set call on an instance, returning its status.
+type Setter = Box<dyn FnOnce(&Fmu) -> i32>;
+
 #[test]
 fn parameters_cannot_be_set_after_initialization() {
     for info in VARIABLES.iter().filter(|v| format!("{:?}", v.causality) == "Parameter") {
         let needle = format!("variable {} ", info.name);
         // A value within the declared range of each type, so that only the state refuses it.
-        let (call, set): (&str, Box<dyn FnOnce(&Fmu) -> i32>) = match info.ty {
+        let (call, set): (&str, Setter) = match info.ty {
             VarType::Real => ("fmi2SetReal", Box::new(|f| f.set_real(&[info.vr], &[2.5]))),
             VarType::Integer => {
                 ("fmi2SetInteger", Box::new(|f| f.set_integer(&[info.vr], &[info.min.max(1.0) as i32])))
@@ -810,7 +813,7 @@ fn deserialize_rejects_malformed_bytes() {
     add("bad end marker".into(), b, &["end marker"]);
     // A host-set bit beyond the declared variables (format version 2).
     let n_vars = VARIABLES.len();
-    if n_vars % 8 != 0 {
+    if !n_vars.is_multiple_of(8) {
         let mut b = good.clone();
         b[lay.host_set + n_vars / 8] |= 1 << (n_vars % 8);
         add("host-set bit beyond the variables".into(), b, &["host-set bit", "is set"]);
