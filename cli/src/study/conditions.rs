@@ -258,7 +258,33 @@ pub const CONDITIONS: &[Condition] = &[
         model_error: true,
         build: combined,
     },
+    Condition {
+        name: "realistic",
+        description:
+            "issue 15's realistic case (quadrotor::realistic): PX4 SIH quad-X, rigid body, rotors with 30 ms \
+                      lag, medium noise, 1-sample delay, 2 ms, wind + turbulence, +10 % payload; the paper's controller",
+        model_error: true,
+        build: |s, m| realistic(s, ControllerConfig { nominal: px4_nominal(), ..ControllerConfig::paper(m) }),
+    },
+    Condition {
+        name: "realistic_deployable",
+        description: "the realistic case with the deployable profile (docs/equations.md §8.10) for each method",
+        model_error: true,
+        build: |s, m| realistic(s, quadrotor::realistic::deployable(m)),
+    },
 ];
+
+/// The nominal model of the realistic case (the PX4 SIH preset's, without the payload).
+fn px4_nominal() -> PlantParams {
+    PlantOptions::preset(quadrotor::dynamics::vehicles::Preset::Px4SihQuadX).airframe.plant
+}
+
+/// [`quadrotor::realistic::case`] flown by `controller`, with the run's seeds.
+fn realistic(s: RunSeeds, controller: ControllerConfig) -> FlightConfig {
+    let mut c = quadrotor::realistic::case(controller, s.sensors, 1.1);
+    c.plant.wind.turbulence.seed = s.turbulence;
+    c
+}
 
 /// Every factor at once. Rotor limits: w_max such that k·w_max² = 2 × the hover thrust per
 /// rotor of the vehicle without payload (m g / 4 at m = 1.1 kg: w_max ≈ 734 rad/s); medium
