@@ -280,6 +280,12 @@ mod closed_loop {
             &["thrust_min = 25", "thrust_max = 0"],
             &before,
         );
+        // A tuning bound set below the profile's start gain (c_z0 = 4 in effect): the message
+        // gives the values in effect.
+        assert_eq!(f.set_real(&[vr::thrust_min, vr::c_max], &[0.0, 3.0]), OK);
+        let before = f.snapshot();
+        let st = f.enter_init();
+        f.assert_rejected("c_max below the profile's c_z0", st, &["c_max = 3", "in effect: c_z0 = 4"], &before);
     }
 }
 

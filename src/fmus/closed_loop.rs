@@ -475,7 +475,8 @@ impl Model for ClosedLoop {
     /// hovers, a finite start state); every other limit is a declared range.
     fn configure(v: &Vars) -> Result<Self, ParamError> {
         let controller = controller_config(v);
-        super::check_tuning(&controller, &TUNING)?;
+        super::check_tuning(&controller, &TUNING)
+            .map_err(|e| control_options::in_effect(e, &controller, Profile::from_i32(v.profile)))?;
         control_options::check(&controller, [vr::thrust_min, vr::thrust_max])?;
         let trajectory = super::trajectory_of(&waypoints(v), v.n_waypoints, vr::n_waypoints, &WAYPOINT_T)?;
         let plant = plant_options(v);

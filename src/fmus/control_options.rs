@@ -173,6 +173,21 @@ pub fn check(c: &ControllerConfig, vrs: [u32; 2]) -> Result<(), ParamError> {
     Ok(())
 }
 
+/// `e` (a tuning rule of [`crate::fmus`]' `check_tuning`, on the values in effect) with those
+/// values named: under `profile = deployable` a parameter not set is the profile's, not the
+/// value the message shows.
+pub fn in_effect(mut e: ParamError, c: &ControllerConfig, profile: Profile) -> ParamError {
+    if profile == Profile::Deployable {
+        let (s, t) = (&c.smc, &c.tuning);
+        e.rule = format!(
+            "{} (under profile = deployable, in effect: c_z0 = {}, c_psi0 = {}, eps_z0 = {}, eps_psi0 = {}, \
+             c_min = {}, c_max = {}, eps_min = {}, eps_max = {})",
+            e.rule, s.c_z0, s.c_psi0, s.eps_z0, s.eps_psi0, t.c_min, t.c_max, t.eps_min, t.eps_max
+        );
+    }
+    e
+}
+
 /// True when the configuration uses the sample period T (docs/equations.md §8.1, §8.4, §8.7):
 /// then the communication step must stay T.
 pub fn uses_sample_period(o: &ControlOptions) -> bool {

@@ -267,7 +267,8 @@ impl Model for SmcBpControllerFmu {
 
     fn configure(v: &Vars) -> Result<Self, ParamError> {
         let config = config(v);
-        super::check_tuning(&config, &TUNING)?;
+        super::check_tuning(&config, &TUNING)
+            .map_err(|e| control_options::in_effect(e, &config, Profile::from_i32(v.profile)))?;
         control_options::check(&config, [vr::thrust_min, vr::thrust_max])?;
         Ok(SmcBpControllerFmu {
             controller: Controller::new(config),
