@@ -403,6 +403,37 @@ mod controller {
         }
     }
 
+    /// An FMU state saved after 300 samples under the deployable profile continues bit for
+    /// bit in a fresh instance: T, the integrators and filter, the health counts and the
+    /// host-set record (which the profile rule reads when the state is restored) travel with it.
+    #[test]
+    fn a_state_under_the_profile_continues_bit_for_bit_in_a_fresh_instance() {
+        let cfg = ControllerConfig::deployable(NominalParams::TABLE1, closed_loop::PERIOD);
+        let mut samples = Vec::new();
+        fly(&closed_loop::flight(cfg), 1.0, |s| samples.push(*s)).unwrap();
+        let f = instance(&|f| {
+            assert_eq!(f.set_integer(&[vr::profile], &[2]), OK);
+            assert_eq!(f.set_boolean(&[vr::anti_windup], &[0]), OK);
+        });
+        let run = |f: &Fmu, from: usize, to: usize| -> Vec<f64> {
+            let mut out = Vec::new();
+            for s in &samples[from..to] {
+                set_inputs(f, &s.measured, &s.reference);
+                let (st, v) = f.get_real(&OUT);
+                assert_eq!(st, OK, "{:?}", f.logs());
+                out.extend(v);
+                f.step_ok(f.time(), closed_loop::PERIOD);
+            }
+            out
+        };
+        run(&f, 0, 300);
+        let bytes = f.snapshot();
+        let want = run(&f, 300, 500);
+        let g = Fmu::of(ctl::GUID, "fresh", false);
+        g.restore(&bytes);
+        assert_eq!(bits(&run(&g, 300, 500)), bits(&want));
+    }
+
     #[test]
     fn profile_deployable_with_t_from_the_step_is_the_domain() {
         replay(ControllerConfig::deployable(NominalParams::TABLE1, closed_loop::PERIOD), &|f| {
