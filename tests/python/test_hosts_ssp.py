@@ -79,8 +79,9 @@ def test_connections_drive_every_input_from_a_matching_output(ssp, tmp_path_fact
     ends = [(e, n) for _, _, e, n in connections]
     assert len(ends) == len(set(ends)), "an input driven twice"
     # Every input the paper loop uses is driven; the controller's body rates p q r are read only
-    # with rate_input = body_rates (its default reads the Euler-angle rates).
-    unread = {"controller": {"p", "q", "r"}, "plant": set()}
+    # with rate_input = body_rates (its default reads the Euler-angle rates), the plant's rotor
+    # commands w1..w4 only with actuation = rotors, and its host wind is 0 when unwired.
+    unread = {"controller": {"p", "q", "r"}, "plant": {"w1", "w2", "w3", "w4", "wind_x", "wind_y", "wind_z"}}
     for inst in ("controller", "plant"):
         inputs = {n for n, v in variables[inst].items() if v.causality == "input"} - unread[inst]
         assert {n for e, n in ends if e == inst} == inputs, f"{inst} inputs left undriven"

@@ -106,7 +106,7 @@ def check_structure(ssp: Path, tmp: Path) -> dict:
         conns.append((a, ac, b, bc, None if lt is None else (float(lt.get("factor")), float(lt.get("offset")))))
     step = root.find("ssd:DefaultExperiment/ssd:Annotations/ssc:Annotation/osp:Algorithm/osp:FixedStepAlgorithm", NS)
     assert step is not None and float(step.get("baseStepSize")) == hc.H
-    return {"connections": conns, "ssv": ssv, "connectors": connectors}
+    return {"connections": conns, "ssv": ssv, "connectors": connectors, "mds": mds}
 
 
 def test_ssp_of_the_c_plant_is_structurally_sound(foreign_plant_fmu, tmp_path):
@@ -142,7 +142,19 @@ def own_ssp(tmp_path_factory):
 
 def test_ssp_of_our_plant_with_the_identity_map(own_ssp, tmp_path):
     found = check_structure(own_ssp, tmp_path)
-    assert len(found["connections"]) == 34
+    mds = found["mds"]
+
+    def same_named(a, b):
+        return {(a, n, b, n) for n, v in mds[a].items()
+                if v.causality == "output" and n in mds[b] and mds[b][n].causality == "input"}
+
+    # The paper loop's 34, and the same-named pairs that only options read: the plant's body
+    # rates p q r (rate_input = body_rates), the controller's rotor commands w1..w4 (actuation =
+    # rotors).
+    wanted = same_named("trajectory", "controller") | same_named("plant", "controller") | same_named("controller", "plant")
+    assert {("plant", "p", "controller", "p"), ("controller", "w1", "plant", "w1")} <= wanted
+    assert {c[:4] for c in found["connections"]} == wanted and len(found["connections"]) == len(wanted)
+    assert len(wanted) == 34 + 3 + 4
     assert all(lt is None for *_, lt in found["connections"])
     assert found["ssv"] == {}
 
