@@ -111,6 +111,7 @@
       <Groups>
         <Group name="state" type="State" description="The plant state X: position x, y, z (inertial frame), Euler angles phi, theta, psi, then their rates (docs/equations.md section 1)" variables="x y z phi theta psi x_dot y_dot z_dot phi_dot theta_dot psi_dot"/>
         <Group name="plant_options" type="PlantOptionReals" description="The Real plant options shared by QuadrotorPlant and QuadrotorClosedLoop: rotor model, drag, wind, gust, turbulence and sensor noise (docs/plant-options.md sections 2 to 5)" variables="rotor1_x rotor1_y rotor2_x rotor2_y rotor3_x rotor3_y rotor4_x rotor4_y k_thrust k_torque tau_motor w_min w_max drag_lin_x drag_lin_y drag_lin_z drag_quad_x drag_quad_y drag_quad_z drag_ang_x drag_ang_y drag_ang_z wind_mean_x wind_mean_y wind_mean_z gust_start gust_duration gust_amp_x gust_amp_y gust_amp_z turb_sigma_u turb_sigma_v turb_sigma_w turb_length_u turb_length_v turb_length_w turb_airspeed turb_sample noise_pos noise_angle noise_vel noise_rate"/>
+        <Group name="gains" type="ControllerGainReals" description="The controller gains shared by SmcBpController and QuadrotorClosedLoop: Table 2 (beta, eps, c3 c4 c7 c8, k_pos k_vel), the start gains, the tuning constants and bounds, the thrust floor (docs/equations.md sections 3 to 5)" variables="beta_z beta_psi beta_phi beta_theta eps_phi eps_theta c3 c4 c7 c8 k_pos k_vel c_z0 eps_z0 c_psi0 eps_psi0 alpha_z0 alpha_psi0 k_inc k_dec alpha_max eta c_min c_max eps_min eps_max thrust_floor"/>
       </Groups>
     </Tool>
   </VendorAnnotations>

@@ -97,6 +97,7 @@
       <Groups>
         <Group name="state" type="State" description="The plant state X: position x, y, z (inertial frame), Euler angles phi, theta, psi, then their rates (docs/equations.md section 1)" variables="x y z phi theta psi x_dot y_dot z_dot phi_dot theta_dot psi_dot"/>
         <Group name="reference" type="Reference" description="The reference trajectory: x_d, y_d, z_d with four derivatives each, then psi_d with two (docs/equations.md section 2)" variables="x_d x_d_dot x_d_ddot x_d_dddot x_d_ddddot y_d y_d_dot y_d_ddot y_d_dddot y_d_ddddot z_d z_d_dot z_d_ddot z_d_dddot z_d_ddddot psi_d psi_d_dot psi_d_ddot"/>
+        <Group name="gains" type="ControllerGainReals" description="The controller gains shared by SmcBpController and QuadrotorClosedLoop: Table 2 (beta, eps, c3 c4 c7 c8, k_pos k_vel), the start gains, the tuning constants and bounds, the thrust floor (docs/equations.md sections 3 to 5)" variables="beta_z beta_psi beta_phi beta_theta eps_phi eps_theta c3 c4 c7 c8 k_pos k_vel c_z0 eps_z0 c_psi0 eps_psi0 alpha_z0 alpha_psi0 k_inc k_dec alpha_max eta c_min c_max eps_min eps_max thrust_floor"/>
       </Groups>
     </Tool>
   </VendorAnnotations>

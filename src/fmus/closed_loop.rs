@@ -19,7 +19,7 @@ use super::TuningVrs;
 use crate::generated::quadrotor_closed_loop::{vr, Vars};
 use fmi2_slave::model::{Model, ParamError};
 use quadrotor::control::mixer::Mixer;
-use quadrotor::control::{ControlOutput, ControllerConfig, NominalParams, RateTuning, SmcParams, TuningParams};
+use quadrotor::control::{ControlOutput, ControllerConfig, NominalParams, RateTuning};
 use quadrotor::dynamics::plant::{Actuation, PlantOptions};
 use quadrotor::dynamics::sensors::N_CHANNELS;
 use quadrotor::dynamics::vehicles::{Airframe, Preset};
@@ -159,40 +159,13 @@ pub fn option_params(v: &Vars) -> OptionParams {
 /// SmcBpController; the nominal model with the `ctrl_` prefix, or a preset's, see
 /// [`nominal`]) under `profile` (docs/equations.md §8.10), at T = `control_period`.
 pub fn controller_config(v: &Vars) -> ControllerConfig {
+    let (smc, tuning, thrust_floor) = control_options::gains(v.gains());
     let given = ControllerConfig {
         method: control_options::method(v.method),
         nominal: nominal(v),
-        smc: SmcParams {
-            beta_z: v.beta_z,
-            beta_psi: v.beta_psi,
-            beta_phi: v.beta_phi,
-            beta_theta: v.beta_theta,
-            eps_phi: v.eps_phi,
-            eps_theta: v.eps_theta,
-            c_z0: v.c_z0,
-            eps_z0: v.eps_z0,
-            c_psi0: v.c_psi0,
-            eps_psi0: v.eps_psi0,
-            c3: v.c3,
-            c4: v.c4,
-            c7: v.c7,
-            c8: v.c8,
-            k_pos: v.k_pos,
-            k_vel: v.k_vel,
-        },
-        tuning: TuningParams {
-            alpha_z0: v.alpha_z0,
-            alpha_psi0: v.alpha_psi0,
-            k_inc: v.k_inc,
-            k_dec: v.k_dec,
-            alpha_max: v.alpha_max,
-            eta: v.eta,
-            c_min: v.c_min,
-            c_max: v.c_max,
-            eps_min: v.eps_min,
-            eps_max: v.eps_max,
-        },
-        thrust_floor: v.thrust_floor,
+        smc,
+        tuning,
+        thrust_floor,
         options: option_params(v).options(v.control_period),
     };
     control_options::resolve(v, given, Profile::from_i32(v.profile))

@@ -6,8 +6,11 @@
 //! parameter is its own value (the start values are the paper's).
 #![forbid(unsafe_code)]
 
+use crate::generated::groups::ControllerGainReals;
 use fmi2_slave::model::{ParamError, VarStore};
-use quadrotor::control::{ControlOptions, ControllerConfig, IntegralGains, Limits, Method, RateTuning};
+use quadrotor::control::{
+    ControlOptions, ControllerConfig, IntegralGains, Limits, Method, RateTuning, SmcParams, TuningParams,
+};
 
 /// The Enumeration parameter `profile`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -83,6 +86,42 @@ impl OptionParams {
             rate_filter_tau_s: self.rate_filter_tau,
         }
     }
+}
+
+/// The gains of both FMUs' shared group `gains` (docs/equations.md §3–§5): the Table 2 gains
+/// and start gains, the tuning constants and bounds, and the thrust floor.
+pub fn gains(g: &ControllerGainReals) -> (SmcParams, TuningParams, f64) {
+    let smc = SmcParams {
+        beta_z: g.beta_z,
+        beta_psi: g.beta_psi,
+        beta_phi: g.beta_phi,
+        beta_theta: g.beta_theta,
+        eps_phi: g.eps_phi,
+        eps_theta: g.eps_theta,
+        c_z0: g.c_z0,
+        eps_z0: g.eps_z0,
+        c_psi0: g.c_psi0,
+        eps_psi0: g.eps_psi0,
+        c3: g.c3,
+        c4: g.c4,
+        c7: g.c7,
+        c8: g.c8,
+        k_pos: g.k_pos,
+        k_vel: g.k_vel,
+    };
+    let tuning = TuningParams {
+        alpha_z0: g.alpha_z0,
+        alpha_psi0: g.alpha_psi0,
+        k_inc: g.k_inc,
+        k_dec: g.k_dec,
+        alpha_max: g.alpha_max,
+        eta: g.eta,
+        c_min: g.c_min,
+        c_max: g.c_max,
+        eps_min: g.eps_min,
+        eps_max: g.eps_max,
+    };
+    (smc, tuning, g.thrust_floor)
 }
 
 /// Whether the host set the variable called `name` (since instantiation or reset).

@@ -15,8 +15,7 @@ use quadrotor::control::boundary::Boundary;
 use quadrotor::control::frames::{Frame, RateInput};
 use quadrotor::control::mixer::Rotor;
 use quadrotor::control::{
-    ControlOutput, Controller, ControllerConfig, Gains, NominalParams, RateTuning, SmcParams, TuningInput,
-    TuningParams, TuningSample,
+    ControlOutput, Controller, ControllerConfig, Gains, NominalParams, RateTuning, TuningInput, TuningSample,
 };
 use quadrotor::dynamics::State;
 use quadrotor::trajectory::Reference;
@@ -136,40 +135,13 @@ pub fn option_params(v: &Vars) -> OptionParams {
 /// The controller configuration described by the parameter values under `profile`
 /// (docs/equations.md §8.10), at the paper's sample period (the first step sets T).
 pub fn config(v: &Vars) -> ControllerConfig {
+    let (smc, tuning, thrust_floor) = control_options::gains(v.gains());
     let given = ControllerConfig {
         method: control_options::method(v.method),
         nominal: NominalParams { m_kg: v.m, l_m: v.l, ix: v.Ix, iy: v.Iy, iz: v.Iz, g: v.g, d: v.d },
-        smc: SmcParams {
-            beta_z: v.beta_z,
-            beta_psi: v.beta_psi,
-            beta_phi: v.beta_phi,
-            beta_theta: v.beta_theta,
-            eps_phi: v.eps_phi,
-            eps_theta: v.eps_theta,
-            c_z0: v.c_z0,
-            eps_z0: v.eps_z0,
-            c_psi0: v.c_psi0,
-            eps_psi0: v.eps_psi0,
-            c3: v.c3,
-            c4: v.c4,
-            c7: v.c7,
-            c8: v.c8,
-            k_pos: v.k_pos,
-            k_vel: v.k_vel,
-        },
-        tuning: TuningParams {
-            alpha_z0: v.alpha_z0,
-            alpha_psi0: v.alpha_psi0,
-            k_inc: v.k_inc,
-            k_dec: v.k_dec,
-            alpha_max: v.alpha_max,
-            eta: v.eta,
-            c_min: v.c_min,
-            c_max: v.c_max,
-            eps_min: v.eps_min,
-            eps_max: v.eps_max,
-        },
-        thrust_floor: v.thrust_floor,
+        smc,
+        tuning,
+        thrust_floor,
         options: option_params(v).options(quadrotor::control::config::PAPER_SAMPLE_PERIOD_S),
     };
     control_options::resolve(v, given, Profile::from_i32(v.profile))
