@@ -13,13 +13,14 @@
 //! period. The plant options and the `vehicle` preset rule: docs/plant-options.md §13.
 #![forbid(unsafe_code)]
 
+use super::control_options::option_params_of;
 use super::control_options::{self, OptionParams, Profile};
 use super::plant_options::{self as shared, choices_of};
 use super::TuningVrs;
 use crate::generated::quadrotor_closed_loop::{vr, Vars};
 use fmi2_slave::model::{Model, ParamError};
 use quadrotor::control::mixer::Mixer;
-use quadrotor::control::{ControlOutput, ControllerConfig, NominalParams, RateTuning};
+use quadrotor::control::{ControlOutput, ControllerConfig, NominalParams};
 use quadrotor::dynamics::plant::{Actuation, PlantOptions};
 use quadrotor::dynamics::sensors::N_CHANNELS;
 use quadrotor::dynamics::vehicles::{Airframe, Preset};
@@ -133,26 +134,7 @@ pub fn preset(v: &Vars) -> Preset {
 
 /// The option parameters' values (docs/equations.md §8; names as in SmcBpController).
 pub fn option_params(v: &Vars) -> OptionParams {
-    OptionParams {
-        thrust_min: v.thrust_min,
-        thrust_max: v.thrust_max,
-        tilt_max: v.tilt_max,
-        torque_max: [v.torque_max_x, v.torque_max_y, v.torque_max_z],
-        anti_windup: v.anti_windup,
-        k_iz: v.k_iz,
-        k_ixy: v.k_ixy,
-        per_second_tuning: v.per_second_tuning,
-        rate_tuning: RateTuning {
-            alpha_z0_per_s: v.alpha_z0_per_s,
-            alpha_psi0_per_s: v.alpha_psi0_per_s,
-            inc_per_s: v.inc_per_s,
-            dec_per_s: v.dec_per_s,
-            momentum_tau_s: v.momentum_tau,
-        },
-        any_heading: v.any_heading,
-        wrap_yaw_error: v.wrap_yaw_error,
-        rate_filter_tau: v.rate_filter_tau,
-    }
+    option_params_of!(v)
 }
 
 /// The controller configuration described by the parameter values (names as in

@@ -233,6 +233,36 @@ pub fn uses_sample_period(o: &ControlOptions) -> bool {
     o.per_second_tuning || o.integral.k_iz != 0.0 || o.integral.k_ixy != 0.0 || o.rate_filter_tau_s > 0.0
 }
 
+/// The [`OptionParams`] of a generated `Vars` that declares the option parameters
+/// (SmcBpController's and QuadrotorClosedLoop's have the same field names but are different
+/// types).
+macro_rules! option_params_of {
+    ($v:expr) => {{
+        let v = $v;
+        $crate::fmus::control_options::OptionParams {
+            thrust_min: v.thrust_min,
+            thrust_max: v.thrust_max,
+            tilt_max: v.tilt_max,
+            torque_max: [v.torque_max_x, v.torque_max_y, v.torque_max_z],
+            anti_windup: v.anti_windup,
+            k_iz: v.k_iz,
+            k_ixy: v.k_ixy,
+            per_second_tuning: v.per_second_tuning,
+            rate_tuning: quadrotor::control::RateTuning {
+                alpha_z0_per_s: v.alpha_z0_per_s,
+                alpha_psi0_per_s: v.alpha_psi0_per_s,
+                inc_per_s: v.inc_per_s,
+                dec_per_s: v.dec_per_s,
+                momentum_tau_s: v.momentum_tau,
+            },
+            any_heading: v.any_heading,
+            wrap_yaw_error: v.wrap_yaw_error,
+            rate_filter_tau: v.rate_filter_tau,
+        }
+    }};
+}
+pub(crate) use option_params_of;
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -7,6 +7,7 @@
 //! computes them before the step when they are not current).
 #![forbid(unsafe_code)]
 
+use super::control_options::option_params_of;
 use super::control_options::{self, OptionParams, Profile};
 use super::TuningVrs;
 use crate::generated::smc_bp_controller::{vr, Vars};
@@ -15,7 +16,7 @@ use quadrotor::control::boundary::Boundary;
 use quadrotor::control::frames::{Frame, RateInput};
 use quadrotor::control::mixer::Rotor;
 use quadrotor::control::{
-    ControlOutput, Controller, ControllerConfig, Gains, NominalParams, RateTuning, TuningInput, TuningSample,
+    ControlOutput, Controller, ControllerConfig, Gains, NominalParams, TuningInput, TuningSample,
 };
 use quadrotor::dynamics::State;
 use quadrotor::trajectory::Reference;
@@ -110,26 +111,7 @@ pub fn boundary(v: &Vars) -> Result<Boundary, ParamError> {
 
 /// The option parameters' values (docs/equations.md §8).
 pub fn option_params(v: &Vars) -> OptionParams {
-    OptionParams {
-        thrust_min: v.thrust_min,
-        thrust_max: v.thrust_max,
-        tilt_max: v.tilt_max,
-        torque_max: [v.torque_max_x, v.torque_max_y, v.torque_max_z],
-        anti_windup: v.anti_windup,
-        k_iz: v.k_iz,
-        k_ixy: v.k_ixy,
-        per_second_tuning: v.per_second_tuning,
-        rate_tuning: RateTuning {
-            alpha_z0_per_s: v.alpha_z0_per_s,
-            alpha_psi0_per_s: v.alpha_psi0_per_s,
-            inc_per_s: v.inc_per_s,
-            dec_per_s: v.dec_per_s,
-            momentum_tau_s: v.momentum_tau,
-        },
-        any_heading: v.any_heading,
-        wrap_yaw_error: v.wrap_yaw_error,
-        rate_filter_tau: v.rate_filter_tau,
-    }
+    option_params_of!(v)
 }
 
 /// The controller configuration described by the parameter values under `profile`
