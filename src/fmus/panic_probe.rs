@@ -12,7 +12,8 @@
 
 use super::FmuKind;
 use fmi2_slave::model::{
-    access_table, Access, Causality, Initial, Model, ParamError, Start, VarInfo, VarStore, VarType, Variability,
+    access_table, Access, Causality, HostSet, Initial, Model, ParamError, Start, VarInfo, VarStore, VarType,
+    Variability,
 };
 
 pub const MODEL_NAME: &str = "PanicProbe";
@@ -134,6 +135,8 @@ pub struct Vars {
     /// y, x, u
     pub r: [f64; 3],
     pub panic_in: i32,
+    /// What the host set (the runtime keeps it, as in generated models).
+    pub set_by_host: HostSet,
 }
 
 impl VarStore for Vars {
@@ -163,6 +166,12 @@ impl VarStore for Vars {
     }
     fn get_integer(&self, vr: u32) -> Option<i32> {
         (vr == vr::panic_in).then_some(self.panic_in)
+    }
+    fn set_by_host(&self) -> &HostSet {
+        &self.set_by_host
+    }
+    fn set_by_host_mut(&mut self) -> &mut HostSet {
+        &mut self.set_by_host
     }
     fn set_integer(&mut self, vr: u32, value: i32) -> bool {
         if vr == vr::panic_in && value == hook::SET_INTEGER {
