@@ -77,7 +77,7 @@ typedef fmi2Status (*SetReal)(fmi2Component, const fmi2ValueReference *, size_t,
 typedef fmi2Status (*SetInteger)(fmi2Component, const fmi2ValueReference *, size_t, const fmi2Integer *);
 typedef fmi2Status (*DoStep)(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean);
 
-#define MAX_VARS 128
+#define MAX_VARS 512
 #define NAME_LEN 64
 
 typedef struct {
@@ -300,7 +300,8 @@ int main(int argc, char **argv)
     /* Wire by name: every controller input comes from the trajectory or plant output of the same
      * name, except the body rates p q r, which the controller reads only with
      * rate_input = body_rates (the paper's plant reports Euler-angle rates); the plant's inputs
-     * are the controller's outputs of the same name (U1..U4). */
+     * are the controller's outputs of the same name (U1..U4), except those only its options read:
+     * the rotor commands w1..w4 (actuation = rotors) and the host wind (0 when unwired). */
     Link to_ctrl[MAX_VARS], to_plant[8];
     int n_ctrl = 0, n_plant = 0;
     for (int i = 0; i < ctrl.n_vars; i++) {
@@ -320,6 +321,12 @@ int main(int argc, char **argv)
     for (int i = 0; i < plant.n_vars; i++) {
         const Var *v = &plant.vars[i];
         if (strcmp(v->causality, "input") != 0)
+            continue;
+        static const char *const option_inputs[] = {"w1", "w2", "w3", "w4", "wind_x", "wind_y", "wind_z"};
+        int option_input = 0;
+        for (size_t j = 0; j < sizeof option_inputs / sizeof option_inputs[0]; j++)
+            option_input |= strcmp(v->name, option_inputs[j]) == 0;
+        if (option_input)
             continue;
         int k = output_index(&ctrl, v->name);
         if (k < 0 || n_plant == 8)
