@@ -153,18 +153,22 @@ def rms_errors(run) -> np.ndarray:
 
 
 def test_foreign_plant_has_our_plant_interface(foreign_plant_fmu):
-    """Same variables (name, causality, variability) as QuadrotorPlant.fmu, parameter defaults
+    """Same variables (name, causality, variability) as QuadrotorPlant.fmu without its options
+    (the paper plant: value references 0-24, docs/plant-options.md §12), parameter defaults
     equal; and it really is the pythonfmu build, not a copy of ours."""
     ours = read_model_description(str(require_fmu(PLANT_FMU)))
     theirs = read_model_description(str(foreign_plant_fmu), validate=False)
     assert theirs.generationTool.startswith("PythonFMU"), theirs.generationTool
     assert theirs.coSimulation.modelIdentifier == "PyQuadrotorPlant"
 
-    def interface(md):
-        return {v.name: (v.causality, v.variability, v.type) for v in md.modelVariables}
+    paper = [v for v in ours.modelVariables if v.valueReference <= 24]
+    assert len(paper) == 25 and len(ours.modelVariables) > 25
 
-    assert interface(theirs) == interface(ours)
-    ours_start = {v.name: float(v.start) for v in ours.modelVariables if v.start is not None}
+    def interface(variables):
+        return {v.name: (v.causality, v.variability, v.type) for v in variables}
+
+    assert interface(theirs.modelVariables) == interface(paper)
+    ours_start = {v.name: float(v.start) for v in paper if v.start is not None}
     theirs_start = {v.name: float(v.start) for v in theirs.modelVariables if v.start is not None}
     for name, value in ours_start.items():
         assert theirs_start.get(name) == value, name
