@@ -16,6 +16,7 @@ use std::path::{Path, PathBuf};
 use criterion::SamplingMode;
 use quadrotor::control::Method;
 use quadrotor::sim::{self, SimConfig};
+use quadrotor_fmu_cli::paper::{CONTROLLER_OUT, REFERENCE, STATES};
 use quadrotor_fmu_host::{CoSimulation, FmuSlave};
 
 #[path = "../../benches/support/report.rs"]
@@ -24,28 +25,6 @@ mod report;
 const H: f64 = 1e-3;
 const T_END: f64 = 60.0;
 const STEPS: u64 = 60_000;
-
-const STATES: [&str; 12] =
-    ["x", "y", "z", "phi", "theta", "psi", "x_dot", "y_dot", "z_dot", "phi_dot", "theta_dot", "psi_dot"];
-const CONTROLLER_OUT: [&str; 16] = [
-    "U1",
-    "U2",
-    "U3",
-    "U4",
-    "s_z",
-    "s_phi",
-    "s_theta",
-    "s_psi",
-    "c_z",
-    "eps_z",
-    "c_psi",
-    "eps_psi",
-    "alpha_z",
-    "alpha_psi",
-    "phi_d",
-    "theta_d",
-];
-const REFERENCE: [&str; 4] = ["x_d", "y_d", "z_d", "psi_d"];
 
 fn workspace() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")

@@ -284,25 +284,11 @@ const WAYPOINT_T: [u32; MAX_WAYPOINTS] =
 
 /// The plant state X (the outputs x .. psi_dot).
 fn state(v: &Vars) -> State {
-    State::from_column_slice(&[
-        v.x,
-        v.y,
-        v.z,
-        v.phi,
-        v.theta,
-        v.psi,
-        v.x_dot,
-        v.y_dot,
-        v.z_dot,
-        v.phi_dot,
-        v.theta_dot,
-        v.psi_dot,
-    ])
+    State::from(v.state().to_array())
 }
 
 fn set_state(v: &mut Vars, s: &State) {
-    [v.x, v.y, v.z, v.phi, v.theta, v.psi, v.x_dot, v.y_dot, v.z_dot, v.phi_dot, v.theta_dot, v.psi_dot] =
-        [s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7], s[8], s[9], s[10], s[11]];
+    v.state_mut().as_array_mut().copy_from_slice(s.as_slice());
 }
 
 /// The controller outputs of one sample (named as SmcBpController's).

@@ -150,20 +150,7 @@ const TUNING: TuningVrs = TuningVrs {
 
 /// The measured state X (inputs, plant outputs).
 fn state(v: &Vars) -> State {
-    State::from_column_slice(&[
-        v.x,
-        v.y,
-        v.z,
-        v.phi,
-        v.theta,
-        v.psi,
-        v.x_dot,
-        v.y_dot,
-        v.z_dot,
-        v.phi_dot,
-        v.theta_dot,
-        v.psi_dot,
-    ])
+    State::from(v.state().to_array())
 }
 
 /// The reference (inputs, trajectory outputs).
