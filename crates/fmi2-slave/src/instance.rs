@@ -1020,18 +1020,21 @@ impl<M: Model> Instance<M> {
         let n_internal = r.u32()? as usize;
         let configured = flags & 4 != 0;
         let params_dirty = flags & 2 != 0;
-        // How many a model of these parameters saves (the count may depend on them).
-        let mut fresh = None;
-        let expected = if !configured {
-            0
-        } else if params_dirty {
-            M::N_INTERNAL.min(n_internal)
-        } else {
-            let m = M::configure(&vars).map_err(|e| e.describe(&vars))?;
-            let mut probe = Vec::with_capacity(M::N_INTERNAL);
-            m.save(&mut probe);
-            fresh = Some(m);
-            probe.len()
+        // The model these parameters build: it says how many values it saves (the count may
+        // depend on them), and it takes them below.
+        let fresh = match configured && !params_dirty {
+            true => Some(M::configure(&vars).map_err(|e| e.describe(&vars))?),
+            false => None,
+        };
+        let expected = match &fresh {
+            Some(m) => {
+                let mut probe = Vec::with_capacity(M::N_INTERNAL);
+                m.save(&mut probe);
+                probe.len()
+            }
+            // A stale model, dropped below: any count up to the bound.
+            None if configured => n_internal.min(M::N_INTERNAL),
+            None => 0,
         };
         if n_internal != expected {
             return Err(format!("FMU state holds {n_internal} internal values, expected {expected}"));
