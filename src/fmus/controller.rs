@@ -356,8 +356,13 @@ impl Model for SmcBpControllerFmu {
                 }
             }
         }
-        if warned & (1 << WARN_INPUTS) == 0 && self.period.is_some() {
-            let unset: Vec<&str> = measured_inputs(v)
+        // The names are collected only when one is unset: this runs after every step.
+        let inputs = measured_inputs(v);
+        if warned & (1 << WARN_INPUTS) == 0
+            && self.period.is_some()
+            && !inputs.iter().all(|&r| v.set_by_host.contains(r))
+        {
+            let unset: Vec<&str> = inputs
                 .into_iter()
                 .filter(|&r| !v.set_by_host.contains(r))
                 .filter_map(|r| crate::generated::smc_bp_controller::VARIABLES.get(r as usize).map(|i| i.name))
