@@ -510,16 +510,17 @@ impl Vehicle {
     /// the paper state uses 12), motor speeds, output Euler angles, wind/turbulence generator,
     /// sensors (generator, delay line).
     pub fn save(&self, out: &mut Vec<f64>) {
+        // Slices, not element by element: the runtime saves this after every step.
         out.push(self.t_s);
         match &self.body {
             Body::Paper(x) => {
-                out.extend(x.iter());
+                out.extend_from_slice(x.as_slice());
                 out.push(0.0);
             }
-            Body::Rigid(x) => out.extend(x.iter()),
+            Body::Rigid(x) => out.extend_from_slice(x.as_slice()),
         }
-        out.extend(self.motors);
-        out.extend(self.euler);
+        out.extend_from_slice(&self.motors);
+        out.extend_from_slice(&self.euler);
         self.wind.save(out);
         self.sensors.save(out);
     }

@@ -86,14 +86,14 @@ impl Rng {
 
     /// Append the state as [`Rng::N_SAVE_F64`] finite values (exact integers, flag, spare).
     pub fn save(&self, out: &mut Vec<f64>) {
-        for w in self.s {
-            out.push((w >> 32) as f64);
-            out.push((w & 0xFFFF_FFFF) as f64);
+        let mut v = [0.0; Self::N_SAVE_F64];
+        for (pair, w) in v.chunks_exact_mut(2).zip(self.s) {
+            pair.copy_from_slice(&[(w >> 32) as f64, (w & 0xFFFF_FFFF) as f64]);
         }
-        match self.spare {
-            Some(z) => out.extend([1.0, z]),
-            None => out.extend([0.0, 0.0]),
+        if let Some(z) = self.spare {
+            v[Self::N_SAVE_F64 - 2..].copy_from_slice(&[1.0, z]);
         }
+        out.extend_from_slice(&v);
     }
 
     /// Restore what [`Rng::save`] wrote.

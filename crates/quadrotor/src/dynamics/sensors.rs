@@ -175,10 +175,8 @@ impl Sensors {
     pub fn save(&self, out: &mut Vec<f64>) {
         self.rng.save(out);
         out.push(self.head as f64);
-        out.extend(self.current);
-        for b in &self.buffer {
-            out.extend(b);
-        }
+        out.extend_from_slice(&self.current);
+        out.extend_from_slice(self.buffer.as_flattened());
     }
 
     /// Restore what [`Sensors::save`] wrote into sensors built with the same parameters.

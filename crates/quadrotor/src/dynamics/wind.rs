@@ -341,9 +341,7 @@ impl Turbulence {
 
     pub fn save(&self, out: &mut Vec<f64>) {
         out.push(self.n as f64);
-        for x in &self.x {
-            out.extend(x);
-        }
+        out.extend_from_slice(self.x.as_flattened());
         self.rng.save(out);
     }
 
@@ -433,7 +431,7 @@ impl Wind {
     pub fn save(&self, out: &mut Vec<f64>) {
         match &self.turbulence {
             Some(tb) => tb.save(out),
-            None => out.extend([0.0; Self::N_SAVE_F64]),
+            None => out.extend_from_slice(&[0.0; Self::N_SAVE_F64]),
         }
     }
 
