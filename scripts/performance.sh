@@ -19,9 +19,14 @@ cd "$ROOT"
 log() { printf 'performance: %s\n' "$*" >&2; }
 
 bash scripts/setup.sh --rust-only >&2
-log "cargo build --release, package the FMUs of this code (cosim loads target/fmu/*.fmu)"
-cargo build --release >&2
-cargo run --release -q -- package >&2
+# The FMUs measured are the shipped ones: the dist binaries (fat LTO, one codegen unit; the
+# benches are built the same way, profile.bench).
+log "build the shipped binaries, package the FMUs with them (cosim loads target/fmu/*.fmu)"
+bash scripts/build-binaries.sh >&2
+TARGET_DIR="${CARGO_TARGET_DIR:-$ROOT/target}"
+DIST_DLL="$TARGET_DIR/x86_64-pc-windows-gnu/dist/quadrotor_fmu.dll"
+[ -f "$DIST_DLL" ] || DIST_DLL=none
+cargo run --release -q -- package --linux64 "$TARGET_DIR/x86_64-unknown-linux-gnu/dist/libquadrotor_fmu.so" --win64 "$DIST_DLL" >&2
 
 OUT="$ROOT/target/performance"
 mkdir -p "$OUT"

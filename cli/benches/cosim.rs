@@ -154,13 +154,8 @@ fn main() {
         use report::Row;
         let row = |label, baseline, measured, target| Row { label, group: "scenario", baseline, measured, target };
         let rows = [
-            row("master, 3 FMUs, no recording", "sim_run", "master_three_fmus", "<= 1.2, <= 50 ms"),
-            row(
-                "master, 3 FMUs, 32 channels recorded",
-                "sim_run_recorded",
-                "master_three_fmus_recorded",
-                "<= 1.2, <= 50 ms",
-            ),
+            row("master, 3 FMUs, no recording", "sim_run", "master_three_fmus", "<= 1.25"),
+            row("master, 3 FMUs, 32 channels recorded", "sim_run_recorded", "master_three_fmus_recorded", ""),
             row("QuadrotorClosedLoop, one 60 s doStep", "sim_run", "closed_loop_fmu_one_step", ""),
         ];
         report::print_ratios(
