@@ -11,7 +11,7 @@ use quadrotor::control::{Controller, ControllerConfig, Method};
 use quadrotor::dynamics::State;
 use quadrotor::trajectory::Reference;
 use quadrotor_fmu::fmus::controller::SmcBpControllerFmu;
-use quadrotor_fmu::generated::smc_bp_controller::vr;
+use quadrotor_fmu::generated::smc_bp_controller::{vr, REFERENCE_VRS, STATE_VRS};
 
 type Log = Arc<Mutex<Vec<String>>>;
 
@@ -28,41 +28,6 @@ fn start(i: &mut Instance<SmcBpControllerFmu>) {
     assert_eq!(i.enter_initialization_mode(), Status::Ok);
     assert_eq!(i.exit_initialization_mode(), Status::Ok);
 }
-
-const STATE_VRS: [u32; 12] = [
-    vr::x,
-    vr::y,
-    vr::z,
-    vr::phi,
-    vr::theta,
-    vr::psi,
-    vr::x_dot,
-    vr::y_dot,
-    vr::z_dot,
-    vr::phi_dot,
-    vr::theta_dot,
-    vr::psi_dot,
-];
-const REFERENCE_VRS: [u32; 18] = [
-    vr::x_d,
-    vr::x_d_dot,
-    vr::x_d_ddot,
-    vr::x_d_dddot,
-    vr::x_d_ddddot,
-    vr::y_d,
-    vr::y_d_dot,
-    vr::y_d_ddot,
-    vr::y_d_dddot,
-    vr::y_d_ddddot,
-    vr::z_d,
-    vr::z_d_dot,
-    vr::z_d_ddot,
-    vr::z_d_dddot,
-    vr::z_d_ddddot,
-    vr::psi_d,
-    vr::psi_d_dot,
-    vr::psi_d_ddot,
-];
 
 /// A measured state and reference away from every special value (small tilts and rates).
 fn sample() -> (State, Reference) {

@@ -44,36 +44,43 @@ fn domain_row(o: &ControlOutput) -> Vec<f64> {
     v
 }
 
+/// The controller outputs both FMUs share, as value references of `$vr` (one FMU's `vr`).
+macro_rules! controller_outputs {
+    ($vr:ident) => {
+        [
+            $vr::U1,
+            $vr::U2,
+            $vr::U3,
+            $vr::U4,
+            $vr::s_z,
+            $vr::s_phi,
+            $vr::s_theta,
+            $vr::s_psi,
+            $vr::c_z,
+            $vr::eps_z,
+            $vr::c_psi,
+            $vr::eps_psi,
+            $vr::alpha_z,
+            $vr::alpha_psi,
+            $vr::phi_d,
+            $vr::theta_d,
+            $vr::thrust_limited,
+            $vr::tilt_limited,
+            $vr::tuning_frozen,
+            $vr::thrust_limited_fraction,
+            $vr::tilt_limited_fraction,
+            $vr::tuning_frozen_fraction,
+        ]
+    };
+}
+
 // --- QuadrotorClosedLoop -----------------------------------------------------------------------
 
 mod closed_loop {
     use super::*;
     use cl::vr;
 
-    const RECORDED: [u32; 22] = [
-        vr::U1,
-        vr::U2,
-        vr::U3,
-        vr::U4,
-        vr::s_z,
-        vr::s_phi,
-        vr::s_theta,
-        vr::s_psi,
-        vr::c_z,
-        vr::eps_z,
-        vr::c_psi,
-        vr::eps_psi,
-        vr::alpha_z,
-        vr::alpha_psi,
-        vr::phi_d,
-        vr::theta_d,
-        vr::thrust_limited,
-        vr::tilt_limited,
-        vr::tuning_frozen,
-        vr::thrust_limited_fraction,
-        vr::tilt_limited_fraction,
-        vr::tuning_frozen_fraction,
-    ];
+    const RECORDED: [u32; 22] = controller_outputs!(vr);
 
     fn read(f: &Fmu) -> Vec<f64> {
         let (s, v) = f.get_real(&RECORDED);
@@ -295,64 +302,10 @@ mod controller {
     use super::*;
     use ctl::vr;
 
-    const MEASURED: [u32; 12] = [
-        vr::x,
-        vr::y,
-        vr::z,
-        vr::phi,
-        vr::theta,
-        vr::psi,
-        vr::x_dot,
-        vr::y_dot,
-        vr::z_dot,
-        vr::phi_dot,
-        vr::theta_dot,
-        vr::psi_dot,
-    ];
-    const REFERENCE: [u32; 18] = [
-        vr::x_d,
-        vr::x_d_dot,
-        vr::x_d_ddot,
-        vr::x_d_dddot,
-        vr::x_d_ddddot,
-        vr::y_d,
-        vr::y_d_dot,
-        vr::y_d_ddot,
-        vr::y_d_dddot,
-        vr::y_d_ddddot,
-        vr::z_d,
-        vr::z_d_dot,
-        vr::z_d_ddot,
-        vr::z_d_dddot,
-        vr::z_d_ddddot,
-        vr::psi_d,
-        vr::psi_d_dot,
-        vr::psi_d_ddot,
-    ];
-    const OUT: [u32; 22] = [
-        vr::U1,
-        vr::U2,
-        vr::U3,
-        vr::U4,
-        vr::s_z,
-        vr::s_phi,
-        vr::s_theta,
-        vr::s_psi,
-        vr::c_z,
-        vr::eps_z,
-        vr::c_psi,
-        vr::eps_psi,
-        vr::alpha_z,
-        vr::alpha_psi,
-        vr::phi_d,
-        vr::theta_d,
-        vr::thrust_limited,
-        vr::tilt_limited,
-        vr::tuning_frozen,
-        vr::thrust_limited_fraction,
-        vr::tilt_limited_fraction,
-        vr::tuning_frozen_fraction,
-    ];
+    /// The generated groups of the measured state and the reference.
+    const MEASURED: [u32; 12] = ctl::STATE_VRS;
+    const REFERENCE: [u32; 18] = ctl::REFERENCE_VRS;
+    const OUT: [u32; 22] = controller_outputs!(vr);
 
     fn reference_values(r: &Reference) -> Vec<f64> {
         [&r.x[..], &r.y[..], &r.z[..], &r.psi[..]].concat()
