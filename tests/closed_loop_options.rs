@@ -91,12 +91,6 @@ fn at(v: u32) -> usize {
     RECORDED.iter().position(|r| *r == v).unwrap()
 }
 
-fn read(f: &Fmu) -> Vec<f64> {
-    let (s, v) = f.get_real(&RECORDED);
-    assert_eq!(s, OK, "{:?}", f.logs());
-    v
-}
-
 /// The first 32 recorded values of a sample of the loop: state, reference, controller outputs.
 fn core(state: &State, s_ref: &quadrotor::trajectory::Reference, o: &quadrotor::control::ControlOutput) -> Vec<f64> {
     let mut v: Vec<f64> = state.iter().copied().collect();
@@ -128,24 +122,6 @@ fn instance(setup: &dyn Fn(&Fmu)) -> Fmu {
     f
 }
 
-fn set_r(f: &Fmu, vr: u32, v: f64) {
-    assert_eq!(f.set_real(&[vr], &[v]), OK, "{:?}", f.logs());
-}
-
-fn set_i(f: &Fmu, vr: u32, v: i32) {
-    assert_eq!(f.set_integer(&[vr], &[v]), OK, "{:?}", f.logs());
-}
-
-/// Run `f` over `n` communication steps of `h` from its current time, recording each point.
-fn record(f: &Fmu, n: usize, h: f64) -> Vec<Vec<f64>> {
-    let mut rows = vec![read(f)];
-    for _ in 0..n {
-        f.step_ok(f.time(), h);
-        rows.push(read(f));
-    }
-    rows
-}
-
 #[test]
 fn the_defaults_are_sim_run_sample_for_sample() {
     let mut sim = SimConfig::paper(Method::ImprovedBp, PlantParams::TABLE1);
@@ -153,7 +129,7 @@ fn the_defaults_are_sim_run_sample_for_sample() {
     let mut want = Vec::new();
     run(&sim, |s| want.push(core(&s.state, &s.reference, &s.output))).unwrap();
     let f = instance(&|_| {});
-    let got = record(&f, want.len() - 1, 1e-3);
+    let got = f.record(&RECORDED, want.len() - 1, 1e-3);
     for (k, (g, w)) in got.iter().zip(&want).enumerate() {
         assert_eq!(bits(&g[..32]), bits(w), "sample {k}");
         // Direct actuation: no rotor commands, speeds or saturation.
@@ -213,9 +189,9 @@ fn configured() -> FlightConfig {
 
 /// The FMU parameters of [`configured`].
 fn set_configured(f: &Fmu) {
-    set_i(f, vr::dynamics, 2);
-    set_i(f, vr::actuation, 2);
-    set_r(f, vr::tau_motor, 0.02);
+    f.set_integer_ok(vr::dynamics, 2);
+    f.set_integer_ok(vr::actuation, 2);
+    f.set_real_ok(vr::tau_motor, 0.02);
     for (v, x) in [
         (vr::drag_lin_x, 0.3),
         (vr::drag_lin_y, 0.3),
@@ -248,13 +224,13 @@ fn set_configured(f: &Fmu) {
         (vr::control_period, 2e-3),
         (vr::max_step, 0.5e-3),
     ] {
-        set_r(f, v, x);
+        f.set_real_ok(v, x);
     }
     // -1 is the seed 2^32 - 1 (its 32-bit pattern).
-    set_i(f, vr::turb_seed, -1);
-    set_i(f, vr::turb_form, 1);
-    set_i(f, vr::sensor_delay, 1);
-    set_i(f, vr::sensor_seed, 7);
+    f.set_integer_ok(vr::turb_seed, -1);
+    f.set_integer_ok(vr::turb_form, 1);
+    f.set_integer_ok(vr::sensor_delay, 1);
+    f.set_integer_ok(vr::sensor_seed, 7);
 }
 
 #[test]
@@ -265,7 +241,7 @@ fn a_configured_run_is_flight_fly_bit_for_bit() {
     assert_eq!(want.len(), 1501);
     // Communication step 10 ms = 5 control periods: every fifth sample is seen.
     let f = instance(&set_configured);
-    let got = record(&f, 300, 1e-2);
+    let got = f.record(&RECORDED, 300, 1e-2);
     for (i, g) in got.iter().enumerate() {
         assert_eq!(bits(&g[..41]), bits(&want[5 * i]), "communication point {i} (sample {})", 5 * i);
     }
@@ -280,20 +256,20 @@ fn a_state_saved_mid_gust_continues_bit_for_bit() {
     let f = instance(&set_configured);
     // Host wind too, held over each step.
     assert_eq!(f.set_real(&[vr::wind_x, vr::wind_y, vr::wind_z], &[0.3, -0.2, 0.1]), OK);
-    record(&f, 100, 1e-2); // to t = 1.0 s, mid-gust
+    f.record(&RECORDED, 100, 1e-2); // to t = 1.0 s, mid-gust
     let mut s: fmi2FMUstate = ptr::null_mut();
     assert_eq!(f.get_state(&mut s), OK, "{:?}", f.logs());
     let bytes = f.serialize_state(s);
-    let want = record(&f, 50, 1e-2);
+    let want = f.record(&RECORDED, 50, 1e-2);
     // Rewind the same instance.
     assert_eq!(f.set_state(s), OK, "{:?}", f.logs());
-    assert_eq!(bits(&want.concat()), bits(&record(&f, 50, 1e-2).concat()), "rewound instance");
+    assert_eq!(bits(&want.concat()), bits(&f.record(&RECORDED, 50, 1e-2).concat()), "rewound instance");
     assert_eq!(f.free_state(&mut s), OK);
     // A fresh instance from the serialized bytes.
     let g = Fmu::of(cl::GUID, "fresh", false);
     g.restore(&bytes);
     assert_eq!(g.time(), 1.0);
-    let got = record(&g, 50, 1e-2);
+    let got = g.record(&RECORDED, 50, 1e-2);
     for (i, (a, b)) in got.iter().zip(&want).enumerate() {
         assert_eq!(bits(a), bits(b), "communication point {i} after the restore");
     }
@@ -301,7 +277,7 @@ fn a_state_saved_mid_gust_continues_bit_for_bit() {
     let h = Fmu::of(cl::GUID, "other wind", false);
     h.restore(&bytes);
     assert_eq!(h.set_real(&[vr::wind_x], &[-3.0]), OK);
-    let other = record(&h, 50, 1e-2);
+    let other = h.record(&RECORDED, 50, 1e-2);
     assert_ne!(bits(&other.last().unwrap()[..12]), bits(&want.last().unwrap()[..12]));
 }
 
@@ -310,10 +286,10 @@ fn the_running_max_min_and_saturation_metrics_are_their_recomputation() {
     // Rotor speed limits just above hover (519 rad/s), so that the mixer saturates at times.
     let f = instance(&|f| {
         set_configured(f);
-        set_r(f, vr::w_max, 560.0);
+        f.set_real_ok(vr::w_max, 560.0);
     });
     let h = 2e-3; // one control period: every sample is seen
-    let rows = record(&f, 1500, h);
+    let rows = f.record(&RECORDED, 1500, h);
     let (mut max_e, mut min_z, mut n_sat) = ([0.0f64; 3], f64::INFINITY, 0.0);
     for (k, r) in rows.iter().enumerate() {
         for (i, (d, a)) in [(vr::x_d, vr::x), (vr::y_d, vr::y), (vr::z_d, vr::z)].into_iter().enumerate() {
@@ -370,9 +346,9 @@ fn invalid_values_are_refused_naming_variable_and_value() {
 
     // A preset ignores the explicit parameters: refused ones included.
     let g = instance(&|g| {
-        set_i(g, vr::vehicle, 3);
-        set_r(g, vr::w_min, 50.0);
-        set_r(g, vr::w_max, 10.0);
+        g.set_integer_ok(vr::vehicle, 3);
+        g.set_real_ok(vr::w_min, 50.0);
+        g.set_real_ok(vr::w_max, 10.0);
     });
     g.step_ok(0.0, 1e-2);
 }
@@ -384,17 +360,17 @@ fn invalid_values_are_refused_naming_variable_and_value() {
 fn a_preset_flies_without_model_error() {
     let fly_cf = |extra: &dyn Fn(&Fmu)| {
         let f = instance(&|f| {
-            set_i(f, vr::vehicle, 3);
-            set_i(f, vr::dynamics, 2);
-            set_i(f, vr::actuation, 2);
+            f.set_integer_ok(vr::vehicle, 3);
+            f.set_integer_ok(vr::dynamics, 2);
+            f.set_integer_ok(vr::actuation, 2);
             extra(f);
         });
-        record(&f, 200, 1e-2)
+        f.record(&RECORDED, 200, 1e-2)
     };
     let a = fly_cf(&|_| {});
     let b = fly_cf(&|f| {
         for v in [vr::m, vr::Ix, vr::ctrl_m, vr::ctrl_Ix, vr::k_thrust] {
-            set_r(f, v, 3.0);
+            f.set_real_ok(v, 3.0);
         }
     });
     assert_eq!(bits(&a.concat()), bits(&b.concat()));

@@ -82,27 +82,6 @@ mod closed_loop {
 
     const RECORDED: [u32; 22] = controller_outputs!(vr);
 
-    fn read(f: &Fmu) -> Vec<f64> {
-        let (s, v) = f.get_real(&RECORDED);
-        assert_eq!(s, OK, "{:?}", f.logs());
-        v
-    }
-
-    fn record(f: &Fmu, n: usize, h: f64) -> Vec<Vec<f64>> {
-        let mut rows = vec![read(f)];
-        for _ in 0..n {
-            f.step_ok(f.time(), h);
-            rows.push(read(f));
-        }
-        rows
-    }
-
-    fn set_r(f: &Fmu, vr: u32, v: f64) {
-        assert_eq!(f.set_real(&[vr], &[v]), OK, "{:?}", f.logs());
-    }
-    fn set_i(f: &Fmu, vr: u32, v: i32) {
-        assert_eq!(f.set_integer(&[vr], &[v]), OK, "{:?}", f.logs());
-    }
     fn set_b(f: &Fmu, vr: u32, v: bool) {
         assert_eq!(f.set_boolean(&[vr], &[i32::from(v)]), OK, "{:?}", f.logs());
     }
@@ -131,17 +110,17 @@ mod closed_loop {
 
     /// The FMU parameters of [`flight`] (the controller's left to the caller).
     fn set_flight(f: &Fmu) {
-        set_i(f, vr::dynamics, 2);
-        set_i(f, vr::actuation, 2);
-        set_r(f, vr::tau_motor, 0.03);
-        set_r(f, vr::wind_mean_x, 1.0);
-        set_r(f, vr::wind_mean_y, 0.5);
+        f.set_integer_ok(vr::dynamics, 2);
+        f.set_integer_ok(vr::actuation, 2);
+        f.set_real_ok(vr::tau_motor, 0.03);
+        f.set_real_ok(vr::wind_mean_x, 1.0);
+        f.set_real_ok(vr::wind_mean_y, 0.5);
         for (v, x) in [(vr::noise_pos, 2e-3), (vr::noise_angle, 2e-3), (vr::noise_vel, 1e-2), (vr::noise_rate, 1e-2)] {
-            set_r(f, v, x);
+            f.set_real_ok(v, x);
         }
-        set_i(f, vr::sensor_delay, 1);
-        set_i(f, vr::sensor_seed, 5);
-        set_r(f, vr::control_period, PERIOD);
+        f.set_integer_ok(vr::sensor_delay, 1);
+        f.set_integer_ok(vr::sensor_seed, 5);
+        f.set_real_ok(vr::control_period, PERIOD);
     }
 
     fn instance(setup: &dyn Fn(&Fmu)) -> Fmu {
@@ -180,8 +159,8 @@ mod closed_loop {
     #[test]
     fn profile_deployable_is_the_domain_deployable_bit_for_bit() {
         let want = domain(&flight(ControllerConfig::deployable(PlantParams::TABLE1, PERIOD)), 3.0);
-        let f = instance(&|f| set_i(f, vr::profile, 2));
-        let got = record(&f, N, PERIOD);
+        let f = instance(&|f| f.set_integer_ok(vr::profile, 2));
+        let got = f.record(&RECORDED, N, PERIOD);
         assert_same(&got, &want);
         // The profile acts: not the paper's loop, and the health outputs move.
         let paper = domain(&flight(ControllerConfig { ..ControllerConfig::paper(Method::ImprovedBp) }), 3.0);
@@ -191,8 +170,8 @@ mod closed_loop {
     #[test]
     fn method_4_is_the_domain_se3() {
         let want = domain(&flight(ControllerConfig::paper(Method::Se3)), 3.0);
-        let f = instance(&|f| set_i(f, vr::method, 4));
-        assert_same(&record(&f, N, PERIOD), &want);
+        let f = instance(&|f| f.set_integer_ok(vr::method, 4));
+        assert_same(&f.record(&RECORDED, N, PERIOD), &want);
     }
 
     /// Under the paper profile, options switched on one by one; under the deployable one, some
@@ -209,12 +188,12 @@ mod closed_loop {
         let want = domain(&flight(on), 3.0);
         let f = instance(&|f| {
             set_b(f, vr::anti_windup, true);
-            set_r(f, vr::k_iz, 2.0);
-            set_r(f, vr::thrust_max, 10.9);
-            set_r(f, vr::tilt_max, 0.4);
+            f.set_real_ok(vr::k_iz, 2.0);
+            f.set_real_ok(vr::thrust_max, 10.9);
+            f.set_real_ok(vr::tilt_max, 0.4);
             set_b(f, vr::any_heading, true);
         });
-        let got = record(&f, N, PERIOD);
+        let got = f.record(&RECORDED, N, PERIOD);
         assert_same(&got, &want);
         // The health outputs see both states (so their fractions are tested).
         let last = got.last().unwrap();
@@ -229,16 +208,16 @@ mod closed_loop {
         off.tuning.c_max = 10.0;
         let want = domain(&flight(off), 3.0);
         let f = instance(&|f| {
-            set_i(f, vr::profile, 2);
+            f.set_integer_ok(vr::profile, 2);
             // Each set to its start value (the paper's): set, so kept.
             set_b(f, vr::anti_windup, false);
-            set_r(f, vr::k_ixy, 0.0);
-            set_r(f, vr::thrust_min, 0.0);
-            set_r(f, vr::torque_max_z, 0.0);
-            set_r(f, vr::beta_z, 0.3);
-            set_r(f, vr::c_max, 10.0);
+            f.set_real_ok(vr::k_ixy, 0.0);
+            f.set_real_ok(vr::thrust_min, 0.0);
+            f.set_real_ok(vr::torque_max_z, 0.0);
+            f.set_real_ok(vr::beta_z, 0.3);
+            f.set_real_ok(vr::c_max, 10.0);
         });
-        assert_same(&record(&f, N, PERIOD), &want);
+        assert_same(&f.record(&RECORDED, N, PERIOD), &want);
     }
 
     /// An FMU state saved mid-run under the deployable profile continues bit for bit in a
@@ -246,18 +225,18 @@ mod closed_loop {
     #[test]
     fn a_state_under_the_profile_continues_bit_for_bit_in_a_fresh_instance() {
         let f = instance(&|f| {
-            set_i(f, vr::profile, 2);
+            f.set_integer_ok(vr::profile, 2);
             set_b(f, vr::anti_windup, false);
         });
-        record(&f, 250, PERIOD);
+        f.record(&RECORDED, 250, PERIOD);
         let mut s: fmi2FMUstate = ptr::null_mut();
         assert_eq!(f.get_state(&mut s), OK, "{:?}", f.logs());
         let bytes = f.serialize_state(s);
         assert_eq!(f.free_state(&mut s), OK);
-        let want = record(&f, 250, PERIOD);
+        let want = f.record(&RECORDED, 250, PERIOD);
         let g = Fmu::of(cl::GUID, "fresh", false);
         g.restore(&bytes);
-        let got = record(&g, 250, PERIOD);
+        let got = g.record(&RECORDED, 250, PERIOD);
         assert_same(&got, &want);
     }
 

@@ -325,6 +325,30 @@ impl Fmu {
             self.logs()
         );
     }
+    /// Set one Real, asserting fmi2OK (the logs on failure).
+    pub fn set_real_ok(&self, vr: u32, v: f64) {
+        assert_eq!(self.set_real(&[vr], &[v]), OK, "{:?}", self.logs());
+    }
+    /// Set one Integer, asserting fmi2OK.
+    pub fn set_integer_ok(&self, vr: u32, v: i32) {
+        assert_eq!(self.set_integer(&[vr], &[v]), OK, "{:?}", self.logs());
+    }
+    /// The Reals `vrs`, asserting fmi2OK.
+    pub fn reals_ok(&self, vrs: &[u32]) -> Vec<f64> {
+        let (s, v) = self.get_real(vrs);
+        assert_eq!(s, OK, "{:?}", self.logs());
+        v
+    }
+    /// Run `n` communication steps of `h` from the current time, recording `vrs` at each
+    /// point (the first row is the current one).
+    pub fn record(&self, vrs: &[u32], n: usize, h: f64) -> Vec<Vec<f64>> {
+        let mut rows = vec![self.reals_ok(vrs)];
+        for _ in 0..n {
+            self.step_ok(self.time(), h);
+            rows.push(self.reals_ok(vrs));
+        }
+        rows
+    }
     pub fn real_status(&self, kind: i32) -> (i32, f64) {
         let mut v = f64::NAN;
         // SAFETY: `v` is writable.
