@@ -300,8 +300,41 @@ pub fn fly(cfg: &FlightConfig, t_end_s: f64, mut on_sample: impl FnMut(&FlightSa
     Ok(flight)
 }
 
+/// Helpers of the save/restore tests here and in `realistic`.
+#[cfg(test)]
+pub(crate) mod test_support {
+    use super::*;
+
+    /// Sample and advance `f` `n` times with host wind `wind` [m/s, world].
+    pub(crate) fn advance_n(f: &mut Flight, n: usize, wind: [f64; 3]) {
+        for _ in 0..n {
+            let s = f.sample().unwrap();
+            f.advance(&s, wind).unwrap();
+        }
+    }
+
+    /// Save `f`, restore the save into a fresh loop of `cfg`, and check that the next `n`
+    /// samples of both are identical; returns the save.
+    pub(crate) fn assert_restore_continues(f: &mut Flight, cfg: FlightConfig, n: usize, wind: [f64; 3]) -> Vec<f64> {
+        let mut saved = Vec::new();
+        f.save(&mut saved);
+        assert_eq!(saved.len(), f.save_len());
+        assert!(saved.len() <= Flight::N_SAVE_F64);
+        let mut g = Flight::new(cfg, 0.0).unwrap();
+        g.load(&saved).unwrap();
+        for _ in 0..n {
+            let (a, b) = (f.sample().unwrap(), g.sample().unwrap());
+            assert_eq!(a, b);
+            f.advance(&a, wind).unwrap();
+            g.advance(&b, wind).unwrap();
+        }
+        saved
+    }
+}
+
 #[cfg(test)]
 mod tests {
+    use super::test_support::*;
     use super::*;
     use crate::control::Method;
     use crate::dynamics::plant::Dynamics;
@@ -333,22 +366,9 @@ mod tests {
         cfg.plant.sensors.delay = 2;
         cfg.plant.sensors.seed = 7;
         let mut f = Flight::new(cfg.clone(), 0.0).unwrap();
-        for _ in 0..300 {
-            let s = f.sample().unwrap();
-            f.advance(&s, [0.1, 0.0, 0.0]).unwrap();
-        }
-        let mut saved = Vec::new();
-        f.save(&mut saved);
-        assert_eq!(saved.len(), f.save_len());
-        assert!(saved.len() <= Flight::N_SAVE_F64);
+        advance_n(&mut f, 300, [0.1, 0.0, 0.0]);
+        let saved = assert_restore_continues(&mut f, cfg.clone(), 300, [0.1, 0.0, 0.0]);
         let mut g = Flight::new(cfg, 0.0).unwrap();
-        g.load(&saved).unwrap();
-        for _ in 0..300 {
-            let (a, b) = (f.sample().unwrap(), g.sample().unwrap());
-            assert_eq!(a, b);
-            f.advance(&a, [0.1, 0.0, 0.0]).unwrap();
-            g.advance(&b, [0.1, 0.0, 0.0]).unwrap();
-        }
         assert!(g.load(&saved[1..]).is_err());
     }
 

@@ -133,25 +133,12 @@ mod tests {
     /// loop: a restored flight continues bit for bit.
     #[test]
     fn the_deployable_profile_saves_and_restores_bit_for_bit() {
+        use crate::flight::test_support::{advance_n, assert_restore_continues};
         use crate::flight::Flight;
         let cfg = case(deployable(Method::ImprovedBp), 3, 1.1);
         let mut f = Flight::new(cfg.clone(), 0.0).unwrap();
-        for _ in 0..1500 {
-            let s = f.sample().unwrap();
-            f.advance(&s, [0.0; 3]).unwrap();
-        }
+        advance_n(&mut f, 1500, [0.0; 3]);
         assert!(f.controller().option_state().int_z != 0.0 && f.controller().option_state().rates[0] != 0.0);
-        let mut saved = Vec::new();
-        f.save(&mut saved);
-        assert_eq!(saved.len(), f.save_len());
-        assert!(saved.len() <= Flight::N_SAVE_F64);
-        let mut g = Flight::new(cfg, 0.0).unwrap();
-        g.load(&saved).unwrap();
-        for _ in 0..500 {
-            let (a, b) = (f.sample().unwrap(), g.sample().unwrap());
-            assert_eq!(a, b);
-            f.advance(&a, [0.0; 3]).unwrap();
-            g.advance(&b, [0.0; 3]).unwrap();
-        }
+        assert_restore_continues(&mut f, cfg, 500, [0.0; 3]);
     }
 }
