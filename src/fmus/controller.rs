@@ -356,23 +356,21 @@ impl Model for SmcBpControllerFmu {
                 }
             }
         }
-        // The names are collected only when one is unset: this runs after every step.
-        let inputs = measured_inputs(v);
-        if warned & (1 << WARN_INPUTS) == 0
-            && self.period.is_some()
-            && !inputs.iter().all(|&r| v.set_by_host.contains(r))
-        {
-            let unset: Vec<&str> = inputs
-                .into_iter()
-                .filter(|&r| !v.set_by_host.contains(r))
-                .filter_map(|r| crate::generated::smc_bp_controller::VARIABLES.get(r as usize).map(|i| i.name))
-                .collect();
-            if !unset.is_empty() {
+        if warned & (1 << WARN_INPUTS) == 0 && self.period.is_some() {
+            // The names are collected only when one is unset: this runs after every step.
+            let inputs = measured_inputs(v);
+            let unset = |r: &u32| !v.set_by_host.contains(*r);
+            if inputs.iter().any(unset) {
+                let names: Vec<&str> = inputs
+                    .iter()
+                    .filter(|r| unset(r))
+                    .filter_map(|&r| crate::generated::smc_bp_controller::VARIABLES.get(r as usize).map(|i| i.name))
+                    .collect();
                 return Some((
                     WARN_INPUTS,
                     format!(
                         "measured inputs never set before the first step: {} (their start values were used; reported once)",
-                        unset.join(", ")
+                        names.join(", ")
                     ),
                 ));
             }
