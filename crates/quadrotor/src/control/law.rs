@@ -195,6 +195,8 @@ pub fn control_law_with(
     let de_z = r.z[1] - x[idx::Z_DOT];
     let k_iz = opt.integral.k_iz;
     let b_z = m / cos_product;
+    // Two branches, not `+ k_iz * ∫e_z` with k_iz = 0: adding 0·x is not the identity in
+    // floating point (−0 + 0 = +0), and the options off must give the paper's bits.
     let (s_z, u1_law) = if k_iz != 0.0 {
         let s_z = gains.c_z * e_z + de_z + k_iz * st.int_z;
         let v = gains.c_z * de_z + k_iz * e_z + r.z[2] + g + gains.eps_z * crate::fmath::tanh(s_z) + sp.beta_z * s_z;

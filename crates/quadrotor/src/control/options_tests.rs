@@ -29,7 +29,7 @@ fn the_default_options_are_the_paper() {
     assert!(!paper_with(Method::ImprovedBp, |o| o.any_heading = true).options.is_paper());
     assert_eq!(Method::from_value(4), Some(Method::Se3));
     assert_eq!(Method::Se3.name(), "se3");
-    assert_eq!(Method::from_i32(4), None, "not an FMU enumeration item yet");
+    assert_eq!(Method::from_i32(4), None, "from_i32 takes the paper's methods 1-3 only");
 }
 
 /// §8.6: heavy plant (m·1.2), thrust limited to 1.2 m g of the nominal mass, i.e. the heavy
