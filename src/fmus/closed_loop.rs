@@ -184,6 +184,8 @@ pub fn plant_options(v: &Vars) -> PlantOptions {
 
 /// The value references of the parameters the controller's tuning rules relate.
 const TUNING: TuningVrs = TuningVrs {
+    thrust_min: vr::thrust_min,
+    thrust_max: vr::thrust_max,
     c_min: vr::c_min,
     c_max: vr::c_max,
     eps_min: vr::eps_min,
@@ -343,9 +345,7 @@ impl Model for ClosedLoop {
     /// hovers, a finite start state); every other limit is a declared range.
     fn configure(v: &Vars) -> Result<Self, ParamError> {
         let controller = controller_config(v);
-        super::check_tuning(&controller, &TUNING)
-            .map_err(|e| control_options::in_effect(e, &controller, Profile::from_i32(v.profile)))?;
-        control_options::check(&controller, [vr::thrust_min, vr::thrust_max])?;
+        control_options::check_rules(&controller, &TUNING, Profile::from_i32(v.profile))?;
         let trajectory = super::trajectory_of(&waypoints(v), v.n_waypoints, vr::n_waypoints, &WAYPOINT_T)?;
         let plant = plant_options(v);
         check_options(v, &plant)?;

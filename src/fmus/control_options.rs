@@ -6,6 +6,7 @@
 //! parameter is its own value (the start values are the paper's).
 #![forbid(unsafe_code)]
 
+use super::TuningVrs;
 use crate::generated::groups::ControllerGainReals;
 use fmi2_slave::model::{ParamError, VarStore};
 use quadrotor::control::{
@@ -195,13 +196,16 @@ pub fn resolve<V: VarStore>(v: &V, given: ControllerConfig, profile: Profile) ->
     c
 }
 
-/// The rule between the option parameters: a thrust range that is not empty. `vrs` are the
-/// value references of `thrust_min` and `thrust_max`.
-pub fn check(c: &ControllerConfig, vrs: [u32; 2]) -> Result<(), ParamError> {
+/// The rules between the controller parameters, on the values in effect: the tuning rules
+/// ([`crate::fmus::check_tuning`]; under `profile = deployable` the message names the values
+/// in effect, since a parameter not set is the profile's, not the value the host sees) and a
+/// thrust range that is not empty.
+pub(crate) fn check_rules(c: &ControllerConfig, vrs: &TuningVrs, profile: Profile) -> Result<(), ParamError> {
+    super::check_tuning(c, vrs).map_err(|e| in_effect(e, c, profile))?;
     let l = &c.options.limits;
     if l.thrust_min_n >= l.thrust_max_n {
         return Err(ParamError::new(
-            &vrs,
+            &[vrs.thrust_min, vrs.thrust_max],
             format!(
                 "thrust_min must be below thrust_max (in effect {} N and {} N; under profile = deployable \
                  one not set is 0.2 m g or 1.8 m g)",
@@ -212,10 +216,8 @@ pub fn check(c: &ControllerConfig, vrs: [u32; 2]) -> Result<(), ParamError> {
     Ok(())
 }
 
-/// `e` (a tuning rule of [`crate::fmus`]' `check_tuning`, on the values in effect) with those
-/// values named: under `profile = deployable` a parameter not set is the profile's, not the
-/// value the message shows.
-pub fn in_effect(mut e: ParamError, c: &ControllerConfig, profile: Profile) -> ParamError {
+/// `e` with the tuning values in effect named, under `profile = deployable`.
+fn in_effect(mut e: ParamError, c: &ControllerConfig, profile: Profile) -> ParamError {
     if profile == Profile::Deployable {
         let (s, t) = (&c.smc, &c.tuning);
         e.rule = format!(

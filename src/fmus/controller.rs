@@ -138,6 +138,8 @@ fn at_period(c: &ControllerConfig, t_s: f64) -> ControllerConfig {
 
 /// The value references of the parameters the tuning rules relate.
 const TUNING: TuningVrs = TuningVrs {
+    thrust_min: vr::thrust_min,
+    thrust_max: vr::thrust_max,
     c_min: vr::c_min,
     c_max: vr::c_max,
     eps_min: vr::eps_min,
@@ -208,9 +210,7 @@ impl Model for SmcBpControllerFmu {
 
     fn configure(v: &Vars) -> Result<Self, ParamError> {
         let config = config(v);
-        super::check_tuning(&config, &TUNING)
-            .map_err(|e| control_options::in_effect(e, &config, Profile::from_i32(v.profile)))?;
-        control_options::check(&config, [vr::thrust_min, vr::thrust_max])?;
+        control_options::check_rules(&config, &TUNING, Profile::from_i32(v.profile))?;
         Ok(SmcBpControllerFmu {
             controller: Controller::new(config),
             boundary: boundary(v)?,

@@ -11,10 +11,13 @@ use quadrotor::control::ControllerConfig;
 use quadrotor::trajectory::{Trajectory, TrajectoryError, Waypoint};
 
 /// The controller's rules that relate several parameters (docs/equations.md §5): the
-/// projection bounds in order, and the start gains within them. Shared by SmcBpController and
-/// QuadrotorClosedLoop, which declare these parameters under the same names; `vr` holds their
-/// value references in the model's table.
+/// projection bounds in order, and the start gains within them; with the options (§8.5) a
+/// thrust range that is not empty. Shared by SmcBpController and QuadrotorClosedLoop, which
+/// declare these parameters under the same names; `vr` holds their value references in the
+/// model's table.
 pub(crate) struct TuningVrs {
+    pub thrust_min: u32,
+    pub thrust_max: u32,
     pub c_min: u32,
     pub c_max: u32,
     pub eps_min: u32,
