@@ -74,10 +74,8 @@ impl Metrics {
         }
         m.u_prev = *u;
         m.n_saturated += f64::from(u8::from(s.rotors_saturated));
-        for (n, flag) in
-            m.n_health.iter_mut().zip([s.output.thrust_limited, s.output.tilt_limited, s.output.tuning_frozen])
-        {
-            *n += f64::from(u8::from(flag));
+        for (n, flag) in m.n_health.iter_mut().zip(s.output.health()) {
+            *n += flag;
         }
         m
     }
@@ -401,10 +399,7 @@ impl Model for ClosedLoop {
         let n = s.k.saturating_add(1) as f64;
         v.n_samples = n;
         v.sat_fraction = m.n_saturated / n;
-        let o = &s.output;
-        let f = |b: bool| f64::from(u8::from(b));
-        [v.thrust_limited, v.tilt_limited, v.tuning_frozen] =
-            [f(o.thrust_limited), f(o.tilt_limited), f(o.tuning_frozen)];
+        [v.thrust_limited, v.tilt_limited, v.tuning_frozen] = s.output.health();
         [v.thrust_limited_fraction, v.tilt_limited_fraction, v.tuning_frozen_fraction] = m.n_health.map(|c| c / n);
         Ok(())
     }

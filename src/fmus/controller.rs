@@ -37,21 +37,15 @@ pub struct SmcBpControllerFmu {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct Health {
     n: f64,
-    thrust_limited: f64,
-    tilt_limited: f64,
-    tuning_frozen: f64,
+    /// In the order of [`ControlOutput::health`].
+    counts: [f64; 3],
 }
 
 impl Health {
     /// With the flags of one more sample.
     fn with(self, o: &ControlOutput) -> Health {
-        let f = |b: bool| f64::from(u8::from(b));
-        Health {
-            n: self.n + 1.0,
-            thrust_limited: self.thrust_limited + f(o.thrust_limited),
-            tilt_limited: self.tilt_limited + f(o.tilt_limited),
-            tuning_frozen: self.tuning_frozen + f(o.tuning_frozen),
-        }
+        let h = o.health();
+        Health { n: self.n + 1.0, counts: [0, 1, 2].map(|i| self.counts[i] + h[i]) }
     }
 }
 
@@ -244,11 +238,8 @@ impl Model for SmcBpControllerFmu {
         set_outputs(v, &o);
         (v.phi_d, v.theta_d) = b.desired_angles_out(o.phi_d, o.theta_d);
         let h = self.health.with(&o);
-        let f = |b: bool| f64::from(u8::from(b));
-        [v.thrust_limited, v.tilt_limited, v.tuning_frozen] =
-            [f(o.thrust_limited), f(o.tilt_limited), f(o.tuning_frozen)];
-        [v.thrust_limited_fraction, v.tilt_limited_fraction, v.tuning_frozen_fraction] =
-            [h.thrust_limited / h.n, h.tilt_limited / h.n, h.tuning_frozen / h.n];
+        [v.thrust_limited, v.tilt_limited, v.tuning_frozen] = o.health();
+        [v.thrust_limited_fraction, v.tilt_limited_fraction, v.tuning_frozen_fraction] = h.counts.map(|c| c / h.n);
         Ok(())
     }
 
@@ -312,7 +303,8 @@ impl Model for SmcBpControllerFmu {
         let _ = self.controller.to_f64s(&mut buf);
         out.extend_from_slice(&buf);
         let h = &self.health;
-        out.extend_from_slice(&[self.period.unwrap_or(0.0), h.n, h.thrust_limited, h.tilt_limited, h.tuning_frozen]);
+        out.extend_from_slice(&[self.period.unwrap_or(0.0), h.n]);
+        out.extend_from_slice(&h.counts);
     }
 
     fn load(&mut self, values: &[f64]) -> Result<(), String> {
@@ -320,11 +312,11 @@ impl Model for SmcBpControllerFmu {
             return Err(format!("{} internal values, expected {}", values.len(), Self::N_INTERNAL));
         }
         let (c, rest) = values.split_at(Controller::N_STATE_F64);
-        let [t, n, thrust_limited, tilt_limited, tuning_frozen] = [rest[0], rest[1], rest[2], rest[3], rest[4]];
+        let (t, n, counts) = (rest[0], rest[1], [rest[2], rest[3], rest[4]]);
         if t < 0.0 {
             return Err(format!("sample period {t} s is negative"));
         }
-        for count in [n, thrust_limited, tilt_limited, tuning_frozen] {
+        for count in [n, counts[0], counts[1], counts[2]] {
             if !(count >= 0.0 && count.fract() == 0.0 && count <= n) {
                 return Err(format!("health count {count} is not a whole number in [0, {n}]"));
             }
@@ -333,7 +325,7 @@ impl Model for SmcBpControllerFmu {
         controller.set_from_f64s(c).map_err(|e| e.to_string())?;
         self.controller = controller;
         self.period = (t > 0.0).then_some(t);
-        self.health = Health { n, thrust_limited, tilt_limited, tuning_frozen };
+        self.health = Health { n, counts };
         Ok(())
     }
 

@@ -68,6 +68,12 @@ pub struct TuningInput {
 }
 
 impl ControlOutput {
+    /// The health flags of this sample (docs/equations.md §8.9) as 0 or 1, in the order
+    /// thrust_limited, tilt_limited, tuning_frozen (the FMUs' outputs and counts).
+    pub fn health(&self) -> [f64; 3] {
+        [self.thrust_limited, self.tilt_limited, self.tuning_frozen].map(|b| f64::from(u8::from(b)))
+    }
+
     /// What [`crate::control::Controller::tune`] uses of this output: the tuning sample and
     /// the gains and learning rates it was computed with.
     pub fn tuning_input(&self) -> TuningInput {
