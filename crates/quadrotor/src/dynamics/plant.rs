@@ -354,37 +354,32 @@ impl Vehicle {
         if ratio.is_nan() || ratio > MAX_SUBSTEPS as f64 {
             return Err(StepError::TooManySubsteps { h_s: h, max_step_s: max_step });
         }
-        if self.paper_path && !self.wind.has_turbulence() {
-            // The paper plant in place (no wind state to advance, nothing to copy).
-            let Body::Paper(x) = &mut self.body else { unreachable!("the paper path has a paper state") };
+        if self.paper_path {
+            // The paper plant feels no wind: only a turbulence generator has state to advance
+            // (the others nothing to copy).
+            let Body::Paper(x) = &self.body else { unreachable!("the paper path has a paper state") };
             let mut next = *x;
             advance(&self.opts.airframe.plant, &mut next, &inp.u, t0_s, h, max_step)?;
-            *x = next;
-            self.t_s = t0_s + h;
-            if !self.transparent {
-                let truth = self.truth();
-                self.sensors.sample(&truth);
+            if self.wind.has_turbulence() {
+                let mut wind = self.wind;
+                wind.advance_to(t0_s + h)?;
+                self.wind = wind;
             }
-            return Ok(());
-        }
-        let mut wind = self.wind;
-        let (body, motors) = if self.paper_path {
-            let Body::Paper(mut x) = self.body else { unreachable!("the paper path has a paper state") };
-            advance(&self.opts.airframe.plant, &mut x, &inp.u, t0_s, h, max_step)?;
-            (Body::Paper(x), self.motors)
+            self.body = Body::Paper(next);
         } else {
-            self.integrate(&mut wind, t0_s, h, inp)?
-        };
-        wind.advance_to(t0_s + h)?;
-        // Commit.
-        self.body = body;
-        self.motors = motors;
-        self.wind = wind;
-        self.t_s = t0_s + h;
-        if let Body::Rigid(x) = &self.body {
-            let raw = euler_from_quat(rb::quat(x));
-            self.euler = [unwrap(raw[0], self.euler[0]), raw[1], unwrap(raw[2], self.euler[2])];
+            let mut wind = self.wind;
+            let (body, motors) = self.integrate(&mut wind, t0_s, h, inp)?;
+            wind.advance_to(t0_s + h)?;
+            // Commit.
+            self.body = body;
+            self.motors = motors;
+            self.wind = wind;
+            if let Body::Rigid(x) = &self.body {
+                let raw = euler_from_quat(rb::quat(x));
+                self.euler = [unwrap(raw[0], self.euler[0]), raw[1], unwrap(raw[2], self.euler[2])];
+            }
         }
+        self.t_s = t0_s + h;
         if !self.transparent {
             let truth = self.truth();
             self.sensors.sample(&truth);
