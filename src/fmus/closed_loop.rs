@@ -125,11 +125,6 @@ pub struct ClosedLoop {
     cached: Option<FlightSample>,
 }
 
-/// The `vehicle` preset (within the enumeration's items: checked when set).
-pub fn preset(v: &Vars) -> Preset {
-    Preset::from_i32(v.vehicle).unwrap_or(Preset::PaperTable1)
-}
-
 /// The option parameters' values (docs/equations.md §8; names as in SmcBpController).
 pub fn option_params(v: &Vars) -> OptionParams {
     option_params_of!(v)
@@ -154,7 +149,7 @@ pub fn controller_config(v: &Vars) -> ControllerConfig {
 /// The controller's nominal model: `ctrl_m ctrl_l ctrl_Ix ctrl_Iy ctrl_Iz ctrl_g ctrl_d`, or
 /// under a preset vehicle the preset's m, l, Ix, Iy, Iz, d (no model error) with `ctrl_g`.
 pub fn nominal(v: &Vars) -> NominalParams {
-    match preset(v) {
+    match shared::preset(v.vehicle) {
         Preset::PaperTable1 => NominalParams {
             m_kg: v.ctrl_m,
             l_m: v.ctrl_l,
@@ -218,7 +213,7 @@ const ROTOR_VRS: [u32; 16] = [
 /// declared `min`/`max`): rotor spins ±1 and w_min < w_max for the explicit airframe, a rotor geometry the mixer can invert and that can hover. The domain's
 /// own check ([`PlantOptions::validate`], through [`Flight::new`]) comes after, as a backstop.
 fn check_options(v: &Vars, opts: &PlantOptions) -> Result<(), ParamError> {
-    let explicit = preset(v) == Preset::PaperTable1;
+    let explicit = shared::preset(v.vehicle) == Preset::PaperTable1;
     if explicit {
         shared::check_rotor_dirs([
             (v.rotor1_dir, vr::rotor1_dir),

@@ -87,7 +87,7 @@ fn state(v: &Vars) -> State {
 fn start(opts: PlantOptions, v: &Vars, t_s: f64) -> Result<Vehicle, ParamError> {
     Vehicle::new(opts, &state(v), t_s).map_err(|e| {
         let mut vrs = vec![vr::vehicle, vr::actuation];
-        if Preset::from_i32(v.vehicle) == Some(Preset::PaperTable1) {
+        if shared::preset(v.vehicle) == Preset::PaperTable1 {
             vrs.extend(ROTOR_VRS);
         }
         ParamError::new(&vrs, e)

@@ -43,9 +43,10 @@ pub fn seed(v: i32) -> u64 {
     u64::from(v as u32)
 }
 
-/// The `vehicle` preset (1 paper = the explicit parameters).
-pub fn preset(c: &Choices) -> Preset {
-    Preset::from_i32(c.vehicle).unwrap_or(Preset::PaperTable1)
+/// The preset of a `vehicle` value (1 paper = the explicit parameters; within the
+/// enumeration's items, checked when set).
+pub fn preset(vehicle: i32) -> Preset {
+    Preset::from_i32(vehicle).unwrap_or(Preset::PaperTable1)
 }
 
 /// A rotor spins one way: `dirs` pairs each `rotorN_dir` with its value reference.
@@ -61,7 +62,7 @@ pub fn check_rotor_dirs(dirs: [(i32, u32); 4]) -> Result<(), ParamError> {
 /// The true vehicle: the explicit parameters (`vehicle` = paper) or the preset's airframe,
 /// with `g` from its parameter either way.
 pub fn airframe(r: &PlantOptionReals, c: &Choices) -> Airframe {
-    match preset(c) {
+    match preset(c.vehicle) {
         Preset::PaperTable1 => {
             let [d1, d2, d3, d4] = c.rotor_dir.map(f64::from);
             let rotor = |x_m, y_m, dir| Rotor { x_m, y_m, dir };
