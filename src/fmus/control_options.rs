@@ -229,12 +229,6 @@ fn in_effect(mut e: ParamError, c: &ControllerConfig, profile: Profile) -> Param
     e
 }
 
-/// True when the configuration uses the sample period T (docs/equations.md §8.1, §8.4, §8.7):
-/// then the communication step must stay T.
-pub fn uses_sample_period(o: &ControlOptions) -> bool {
-    o.per_second_tuning || o.integral.k_iz != 0.0 || o.integral.k_ixy != 0.0 || o.rate_filter_tau_s > 0.0
-}
-
 /// The [`OptionParams`] of a generated `Vars` that declares the option parameters
 /// (SmcBpController's and QuadrotorClosedLoop's have the same field names but are different
 /// types).

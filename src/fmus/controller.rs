@@ -270,8 +270,7 @@ impl Model for SmcBpControllerFmu {
                 self.period = Some(h_s);
             }
             Some(t)
-                if (h_s - t).abs() > PERIOD_TOLERANCE * t
-                    && control_options::uses_sample_period(&self.controller.config().options) =>
+                if (h_s - t).abs() > PERIOD_TOLERANCE * t && self.controller.config().options.uses_sample_period() =>
             {
                 return Err(format!(
                     "the communication step h = {h_s} s differs from the sample period T = {t} s the first step set: \

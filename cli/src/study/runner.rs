@@ -84,8 +84,7 @@ pub enum ParamValue {
 pub fn fmu_parameters(cfg: &FlightConfig) -> Result<Vec<(String, ParamValue)>, String> {
     let c = &cfg.controller;
     let o = &c.options;
-    let uses_t = o.per_second_tuning || o.integral.k_iz != 0.0 || o.integral.k_ixy != 0.0 || o.rate_filter_tau_s > 0.0;
-    if uses_t && o.sample_period_s != cfg.period_s {
+    if o.uses_sample_period() && o.sample_period_s != cfg.period_s {
         return Err(format!(
             "the controller's sample period {} s is not the control period {} s (the FMU's T)",
             c.options.sample_period_s, cfg.period_s

@@ -314,6 +314,15 @@ impl ControlOptions {
         let d = ControlOptions::default();
         ControlOptions { sample_period_s: d.sample_period_s, rate_tuning: d.rate_tuning, ..*self } == d
     }
+
+    /// True when an option uses the sample period T (per-second tuning §8.7, integral action
+    /// §8.4, the rate filter §8.1): then T must be the loop's actual period.
+    pub fn uses_sample_period(&self) -> bool {
+        self.per_second_tuning
+            || self.integral.k_iz != 0.0
+            || self.integral.k_ixy != 0.0
+            || self.rate_filter_tau_s > 0.0
+    }
 }
 
 /// The starting gains of [`ControllerConfig::deployable`] (docs/equations.md §8.10 says how
